@@ -1,0 +1,41 @@
+"""graspregion: exact graspable finger position regions of planar polygons.
+
+The method follows Section 3-5 of the paper (see the README): screen edge combinations by force
+equilibrium (:func:`screen`), find the span vectors of the force cone, turn each into a boundary
+hyperplane in finger-position space, and take the region between pairs of hyperplanes within the
+edge box (:func:`analyze`, :class:`Region`); then find the finger forces at a placement
+(:func:`force_cone`, :func:`min_norm_forces`).
+"""
+
+from __future__ import annotations
+
+from .exceptions import GraspRegionError, InvalidInput, InvalidPolygon, NotGraspable, SolverError
+from .forces import force_cone, force_residuals, min_norm_forces
+from .polygon import Polygon
+from .polytope import Polytope
+from .region import Analysis, Candidate, Piece, Region, analyze
+from .screening import screen
+from .solvers import available_lp_solvers, available_qp_solvers
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Analysis",
+    "Candidate",
+    "GraspRegionError",
+    "InvalidInput",
+    "InvalidPolygon",
+    "NotGraspable",
+    "Piece",
+    "Polygon",
+    "Polytope",
+    "Region",
+    "SolverError",
+    "analyze",
+    "available_lp_solvers",
+    "available_qp_solvers",
+    "force_cone",
+    "force_residuals",
+    "min_norm_forces",
+    "screen",
+]

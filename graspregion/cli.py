@@ -1,0 +1,200 @@
+"""The ``graspregion`` command line: analyze, check, demo.
+
+Exit codes: 0 on success, 2 on bad input (with one line ``error: ...`` on stderr), 1 on an
+internal failure such as a solver failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from typing import Any, NoReturn
+
+import numpy as np
+
+from . import __version__
+from ._table import format_matrix, format_table
+from .exceptions import GraspRegionError, InvalidInput, NotGraspable, SolverError
+from .forces import force_cone, min_norm_forces
+from .io import analysis_to_dict, load_problem, write_json
+from .polygon import Polygon
+from .region import analyze
+
+__all__ = ["main"]
+
+
+class _UsageError(Exception):
+    """A command-line argument is malformed."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(f"{message} (see {self.prog} --help)")
+
+
+def _number_list(kind: type, what: str):  # type: ignore[no-untyped-def]
+    def parse(text: str) -> list[Any]:
+        parts = [p.strip() for p in text.split(",")]
+        try:
+            values = [kind(p) for p in parts]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be comma-separated {kind.__name__}s, got {text!r}") from None
+        if kind is float and not all(math.isfinite(v) for v in values):
+            raise argparse.ArgumentTypeError(f"{what} must be finite numbers, got {text!r}")
+        return values
+
+    return parse
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="graspregion",
+        description="Exact graspable finger position regions of planar polygons.",
+    )
+    parser.add_argument("--version", action="version", version=f"graspregion {__version__}")
+    commands = parser.add_subparsers(dest="command", parser_class=_Parser)
+
+    analyze_cmd = commands.add_parser("analyze", help="screen edge combinations and compute their regions")
+    analyze_cmd.add_argument("file", help='problem file: JSON {"vertices": [[x, y], ...], "mu": 0.5}')
+    analyze_cmd.add_argument("--fingers", type=int, required=True, help="number of fingers")
+    analyze_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
+    analyze_cmd.add_argument("--solver", help="cvxpy LP solver (default clarabel)")
+    analyze_cmd.add_argument("--json", metavar="PATH", help="write the full result as JSON to PATH, or - for stdout")
+    analyze_cmd.set_defaults(run=_analyze)
+
+    check_cmd = commands.add_parser("check", help="check one placement and print its forces")
+    check_cmd.add_argument("file", help="problem file")
+    check_cmd.add_argument("--edges", type=_number_list(int, "--edges"), required=True, help="edges, e.g. 0,1,3")
+    check_cmd.add_argument("--at", type=_number_list(float, "--at"), required=True, help="positions l, e.g. 2,6,1.3")
+    check_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
+    check_cmd.add_argument("--wrench", type=_number_list(float, "--wrench"), default=[0.0, 0.0, 0.0], help="external wrench fx,fy,tau (torque about the origin)")
+    check_cmd.add_argument("--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)")
+    check_cmd.add_argument("--solver", help="qpsolvers backend for the forces (default clarabel)")
+    check_cmd.set_defaults(run=_check)
+
+    demo_cmd = commands.add_parser("demo", help="reproduce the paper's Section 6 example")
+    demo_cmd.set_defaults(run=_demo)
+    return parser
+
+
+def _load(path: str, mu_option: float | None) -> tuple[Polygon, float]:
+    problem = load_problem(path)
+    mu = mu_option if mu_option is not None else problem.mu
+    if mu is None:
+        raise InvalidInput(f"{path} gives no 'mu'; add it to the file or pass --mu")
+    if mu < 0:
+        raise InvalidInput(f"--mu must be >= 0, got {mu:g}")
+    return Polygon(problem.vertices), mu
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    polygon, mu = _load(args.file, args.mu)
+    analysis = analyze(polygon, args.fingers, mu, solver=args.solver)
+    data = analysis_to_dict(analysis, solver=args.solver or "clarabel") if args.json else None
+    if args.json == "-":
+        json.dump(data, sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+        return 0
+    orientation = "counterclockwise" if polygon.is_counterclockwise else "clockwise"
+    total = len(analysis.candidates) + len(analysis.rejected)
+    print(f"polygon: {polygon.num_edges} edges, {orientation}, area {polygon.area:.6g}; mu = {mu:g}; {analysis.fingers} fingers")
+    print(f"{len(analysis.candidates)} of {total} edge combinations pass force screening")
+    rows = []
+    for candidate in analysis.candidates:
+        region = candidate.region
+        rows.append((candidate.edges, candidate.span_vectors.shape[1], region.volume, region.box_volume, f"{100 * region.fill_fraction:.2f}%"))
+    if rows:
+        print(format_table(["edges", "J", "volume", "box volume", "fill"], rows))
+    if analysis.rejected:
+        print("rejected: " + " ".join(",".join(map(str, e)) for e in analysis.rejected))
+    if args.json:
+        write_json(data, args.json)
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    polygon, mu = _load(args.file, args.mu)
+    edges, placement = tuple(args.edges), np.array(args.at, dtype=float)
+    if len(args.wrench) != 3:
+        raise InvalidInput(f"--wrench needs three numbers fx,fy,tau, got {len(args.wrench)}")
+    cone = force_cone(polygon, edges, placement, mu)
+    n = len(edges)
+    points = polygon.contact_points(edges, placement)
+    print(f"edges {','.join(map(str, edges))} at l = ({', '.join(f'{v:g}' for v in placement)}), mu = {mu:g}")
+    print(format_table(["finger", "edge", "l", "x", "y"], [(i, edges[i], float(placement[i]), float(points[i, 0]), float(points[i, 1])) for i in range(n)]))
+    if cone.shape[1]:
+        print(f"graspable: yes ({cone.shape[1]} force-cone generators)")
+        print("force-cone generators (columns, unit norm):")
+        labels = [f"f{i}{axis}" for i in range(n) for axis in "xy"]
+        print(format_matrix(cone, row_labels=labels))
+    else:
+        print("graspable: no (no finger forces balance the object here)")
+    wrench = ", ".join(f"{v:g}" for v in args.wrench)
+    try:
+        forces = min_norm_forces(polygon, edges, placement, mu, wrench=args.wrench, min_normal=args.min_normal, solver=args.solver)
+    except NotGraspable:
+        print(f"minimum-norm forces: none satisfy normal force >= {args.min_normal:g} with wrench ({wrench})")
+        return 0
+    normals = polygon.inward_normals[list(edges)]
+    tangents = polygon.edge_directions[list(edges)]
+    rows = [
+        (i, edges[i], float(forces[i, 0]), float(forces[i, 1]), float(np.linalg.norm(forces[i])), float(forces[i] @ normals[i]), float(forces[i] @ tangents[i]))
+        for i in range(n)
+    ]
+    print(f"minimum-norm forces (normal force >= {args.min_normal:g}, wrench ({wrench})):")
+    print(format_table(["finger", "edge", "fx", "fy", "|f|", "normal", "tangential"], rows))
+    print(f"  sum of |f|^2 = {float(np.sum(forces**2)):.6g}")
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from .demo import paper_demo
+
+    print(paper_demo())
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            raise _UsageError("choose a command: analyze, check or demo (see graspregion --help)")
+        return int(args.run(args))
+    except (_UsageError, InvalidInput) as exn:
+        return _fail(str(exn), 2)
+    except SolverError as exn:
+        return _fail(str(exn), 1)
+    except GraspRegionError as exn:
+        return _fail(str(exn), 1)
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
+    except BrokenPipeError:
+        return 1
+    except Exception as exn:  # an internal failure: one line, no traceback
+        return _fail(f"internal failure: {type(exn).__name__}: {exn}", 1)
+
+
+def _fail(message: str, code: int) -> int:
+    first_line = message.strip().splitlines()[0] if message.strip() else "unknown error"
+    print(f"error: {first_line}", file=sys.stderr)
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

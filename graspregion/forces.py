@@ -1,0 +1,303 @@
+"""Step 5: finger forces at a placement (paper Section 5, eq. 25-26 and 46).
+
+At a placement ``l`` the balancing finger forces form the polyhedral cone
+``F = E2 H alpha``, ``alpha >= 0``, ``sum_j alpha_j g_j(l) = 0`` (eq. 13, 25). Its generators come
+from single hyperplanes through ``l`` (``g_j(l) = 0``) and from pairs of hyperplanes on either
+side of it (``g_q(l) > 0 > g_r(l)``, ``alpha = -g_r e_q + g_q e_r``).
+
+:func:`min_norm_forces` picks, among all forces that hold the object against an optional
+external wrench, the ones of least total squared magnitude: a QP through qpsolvers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import nnls
+
+from . import _validate
+from .cone import span_vectors
+from .exceptions import NotGraspable, SolverError
+from .hyperplanes import boundary_hyperplanes, finger_forces
+from .polygon import Polygon
+from .screening import friction_matrix
+from .solvers import INACCURATE, resolve_qp_solver, solve_lp, solve_qp
+from .tolerances import DIRECTION_TOL, FORCE_RTOL, LENGTH_RTOL
+
+__all__ = ["force_cone", "force_residuals", "min_norm_forces"]
+
+
+def force_cone(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float) -> NDArray[np.float64]:
+    """Generators of every equilibrium finger-force vector at placement ``l`` (eq. 25, 46).
+
+    Parameters
+    ----------
+    polygon
+        The object.
+    edges
+        The fingers' edges, one per finger, distinct, in any order.
+    l
+        ``(n,)`` placement: ``l[i]`` is the distance of finger ``i`` from the start vertex of
+        ``edges[i]`` (eq. 9), ``0 <= l[i] <= L``.
+    mu
+        Coulomb friction coefficient, ``>= 0``.
+
+    Returns
+    -------
+    ``(2n, m)`` array whose columns ``[f1x f1y f2x f2y ...]`` are the cone's extreme rays, each
+    of unit Euclidean norm: every balancing force vector is a non-negative combination of them.
+    ``(2n, 0)`` when ``l`` is not graspable.
+
+    Raises
+    ------
+    GraspRegionError
+        For invalid edges, placement or mu.
+    """
+    _validate.check_polygon(polygon)
+    edge_tuple = _validate.check_edges(edges, polygon)
+    placement = _validate.check_placement(l, edge_tuple, polygon)
+    friction = _validate.check_mu(mu)
+    n = len(edge_tuple)
+    H = span_vectors(friction_matrix(polygon, edge_tuple, friction))
+    if H.shape[1] == 0:
+        return np.zeros((2 * n, 0))
+    A, b = boundary_hyperplanes(polygon, edge_tuple, friction, H)
+    moments = placement @ A + b
+    distances = moments / np.linalg.norm(A, axis=0)
+    tol = LENGTH_RTOL * polygon.size
+    on = np.flatnonzero(np.abs(distances) <= tol)
+    above = np.flatnonzero(distances > tol)
+    below = np.flatnonzero(distances < -tol)
+
+    J = H.shape[1]
+    alphas = [np.eye(J)[j] for j in on]
+    for q in above:
+        for r in below:
+            alpha = np.zeros(J)
+            alpha[q], alpha[r] = -moments[r], moments[q]
+            alphas.append(alpha)
+    if not alphas:
+        return np.zeros((2 * n, 0))
+    generators = finger_forces(polygon, edge_tuple, friction, H @ np.array(alphas).T)
+    columns = generators.reshape(len(alphas), 2 * n).T
+    return _extreme_columns(columns / np.linalg.norm(columns, axis=0))
+
+
+def _extreme_columns(columns: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Drop duplicate columns and columns that are non-negative combinations of the others."""
+    unique: list[NDArray[np.float64]] = []
+    for column in columns.T:
+        if not any(np.max(np.abs(column - other)) <= 1e-9 for other in unique):
+            unique.append(column)
+    kept = list(range(len(unique)))
+    for i in range(len(unique)):
+        others = [k for k in kept if k != i]
+        if not others:
+            continue
+        residual = nnls(np.array([unique[k] for k in others]).T, unique[i])[1]
+        if residual <= 1e-9:
+            kept.remove(i)
+    return np.array([unique[k] for k in kept]).T.reshape(columns.shape[0], -1)
+
+
+def _constraints(
+    polygon: Polygon,
+    edges: tuple[int, ...],
+    placement: NDArray[np.float64],
+    mu: float,
+    wrench: NDArray[np.float64],
+    min_normal: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``G F <= h`` (friction, minimum normal force) and ``A F = b`` (equilibrium) over ``F``.
+
+    Torque rows are divided by the object's size so that all rows are in force units.
+    """
+    n = len(edges)
+    index = list(edges)
+    points = polygon.contact_points(edges, placement)
+    normals = polygon.inward_normals[index]
+    tangents = polygon.edge_directions[index]
+    size = polygon.size
+
+    A_rows = [np.tile(np.eye(2), n), np.column_stack([-points[:, 1], points[:, 0]]).reshape(1, -1) / size]
+    b_values = [-wrench[:2], [-wrench[2] / size]]
+    G_rows, h_values = [], []
+    for i in range(n):
+        block = slice(2 * i, 2 * i + 2)
+        if mu == 0:
+            row = np.zeros(2 * n)
+            row[block] = tangents[i]
+            A_rows.append(row[None, :])
+            b_values.append([0.0])
+        else:
+            for sign in (1.0, -1.0):
+                # |t . f| <= mu n . f, as two half-planes with unit normals.
+                row = np.zeros(2 * n)
+                row[block] = (sign * tangents[i] - mu * normals[i]) / np.hypot(1.0, mu)
+                G_rows.append(row)
+                h_values.append(0.0)
+        row = np.zeros(2 * n)
+        row[block] = -normals[i]
+        G_rows.append(row)
+        h_values.append(-min_normal)
+    return np.array(G_rows), np.array(h_values), np.vstack(A_rows), np.concatenate(b_values)
+
+
+def force_residuals(
+    polygon: Polygon,
+    edges: Sequence[int],
+    l: ArrayLike,
+    mu: float,
+    forces: ArrayLike,
+    *,
+    wrench: ArrayLike = (0.0, 0.0, 0.0),
+    min_normal: float = 0.0,
+) -> dict[str, float]:
+    """How far finger forces are from holding the object, each residual in force units.
+
+    Returns
+    -------
+    ``{"force": ..., "torque": ..., "friction": ..., "normal": ...}``: the largest violation of
+    force balance, of torque balance (divided by the object's size), of the friction cones, and of
+    the minimum normal force. All are zero for forces that hold the object exactly.
+    """
+    edge_tuple = tuple(int(e) for e in edges)
+    F = np.asarray(forces, dtype=float).reshape(-1)
+    G, h, A, b = _constraints(
+        polygon, edge_tuple, np.asarray(l, dtype=float), float(mu), np.asarray(wrench, dtype=float), float(min_normal)
+    )
+    equality = np.abs(A @ F - b)
+    inequality = np.maximum(G @ F - h, 0.0)
+    n = len(edge_tuple)
+    friction_rows = 2 * n if mu > 0 else 0
+    per_finger = 3 if mu > 0 else 1
+    normal_rows = np.arange(n) * per_finger + per_finger - 1
+    friction = np.delete(inequality, normal_rows) if friction_rows else equality[3:]
+    return {
+        "force": float(equality[:2].max()),
+        "torque": float(equality[2]),
+        "friction": float(friction.max(initial=0.0)),
+        "normal": float(inequality[normal_rows].max(initial=0.0)),
+    }
+
+
+def min_norm_forces(
+    polygon: Polygon,
+    edges: Sequence[int],
+    l: ArrayLike,
+    mu: float,
+    *,
+    wrench: ArrayLike = (0.0, 0.0, 0.0),
+    min_normal: float = 1.0,
+    solver: str | None = None,
+) -> NDArray[np.float64]:
+    """Finger forces of least total squared magnitude that hold the object.
+
+    Solves the QP
+
+        min  sum_i |f_i|^2
+        s.t. sum_i f_i + (w_x, w_y) = 0,
+             sum_i r_i x f_i + w_tau = 0        (torques about the origin, eq. 3),
+             f_i in its friction cone            (|t_i . f_i| <= mu n_i . f_i),
+             n_i . f_i >= min_normal,
+
+    with ``r_i = r0_i + l_i t_i`` (eq. 9). The backend's answer is then polished: its active
+    constraints are solved exactly as equalities and the result is kept when it satisfies the
+    KKT conditions, so residuals are at rounding level whatever the backend.
+
+    Parameters
+    ----------
+    polygon, edges, l, mu
+        As for :func:`force_cone`.
+    wrench
+        External wrench ``(w_x, w_y, w_tau)`` acting on the object, the torque about the origin.
+    min_normal
+        Least normal force each finger must press with (force units), ``>= 0``. With the
+        default wrench, forces can hold the object only if every finger can press, so this can
+        raise :class:`NotGraspable` on parts of the region's boundary where some finger can
+        carry no load.
+    solver
+        qpsolvers backend (lower case). The default, ``"clarabel"``, was chosen by measurement
+        on this problem family: it meets the ``1e-6`` relative residual target on every test
+        placement at default settings; OSQP needs tightened tolerances and polishing for it.
+
+    Returns
+    -------
+    ``(n, 2)`` finger forces.
+
+    Raises
+    ------
+    NotGraspable
+        When no forces satisfy the constraints (decided by an LP, not by the QP's status).
+    SolverError
+        When the backend fails on a feasible problem, or its answer misses the residual target
+        ``FORCE_RTOL`` relative to the largest force, wrench or minimum normal force.
+    GraspRegionError
+        For invalid inputs.
+    """
+    _validate.check_polygon(polygon)
+    edge_tuple = _validate.check_edges(edges, polygon)
+    placement = _validate.check_placement(l, edge_tuple, polygon)
+    friction = _validate.check_mu(mu)
+    load = _validate.check_wrench(wrench)
+    normal = _validate.check_nonnegative("min_normal", min_normal)
+    name = resolve_qp_solver(solver)
+    n = len(edge_tuple)
+    G, h, A, b = _constraints(polygon, edge_tuple, placement, friction, load, normal)
+    magnitude = max(normal, float(np.abs(load[:2]).max()), abs(load[2]) / polygon.size, 1e-300)
+
+    solution = solve_qp(2.0 * np.eye(2 * n), np.zeros(2 * n), G, h, A, b, solver=name)
+    if solution.x is None:
+        if not _feasible(G, h, A, b, magnitude):
+            raise NotGraspable(
+                f"no finger forces on edges {edge_tuple} at l = {placement.tolist()} hold the object "
+                f"with mu = {friction:g}, normal force >= {normal:g} and wrench {load.tolist()}"
+            )
+        raise SolverError(name, solution.raw_status, "on a QP that has feasible forces")
+    F = _polish(solution.x, G, h, A, b, magnitude)
+    scale = max(magnitude, float(np.abs(F).max()))
+    violation = max(float(np.max(G @ F - h, initial=0.0)), float(np.max(np.abs(A @ F - b))))
+    if violation > FORCE_RTOL * scale:
+        raise SolverError(name, INACCURATE, f"constraint residual {violation:.3g} exceeds {FORCE_RTOL:g} relative")
+    return F.reshape(n, 2)
+
+
+def _feasible(
+    G: NDArray[np.float64], h: NDArray[np.float64], A: NDArray[np.float64], b: NDArray[np.float64], magnitude: float
+) -> bool:
+    """Whether ``G F <= h, A F = b`` has a solution: an LP minimising the largest violation."""
+    m = G.shape[1]
+    ones_G = np.ones((len(h), 1))
+    ones_A = np.ones((len(b), 1))
+    A_ub = np.block([[G, -ones_G], [A, -ones_A], [-A, -ones_A], [np.zeros((1, m)), -np.ones((1, 1))]])
+    b_ub = np.concatenate([h, b, -b, [0.0]])
+    c = np.zeros(m + 1)
+    c[-1] = 1.0
+    violation = solve_lp(c, A_ub, b_ub).objective
+    return violation <= FORCE_RTOL * magnitude
+
+
+def _polish(
+    F: NDArray[np.float64],
+    G: NDArray[np.float64],
+    h: NDArray[np.float64],
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    magnitude: float,
+) -> NDArray[np.float64]:
+    """Re-solve with the backend's active constraints as equalities; keep it if it is KKT-optimal."""
+    scale = max(magnitude, float(np.abs(F).max()))
+    active = G @ F - h >= -1e-6 * scale
+    M = np.vstack([A, G[active]])
+    rhs = np.concatenate([b, h[active]])
+    polished = np.linalg.lstsq(M, rhs, rcond=None)[0]
+    # Stationarity 2 F + A' nu + G_act' lambda = 0 with lambda >= 0.
+    multipliers, *_ = np.linalg.lstsq(M.T, -2.0 * polished, rcond=None)
+    stationary = np.max(np.abs(M.T @ multipliers + 2.0 * polished)) <= 1e-9 * scale
+    dual_feasible = np.all(multipliers[len(b) :] >= -1e-9 * scale)
+    primal_feasible = np.all(G @ polished - h <= 1e-12 * scale) and np.max(np.abs(A @ polished - b)) <= 1e-12 * scale
+    if stationary and dual_feasible and primal_feasible:
+        return polished
+    return F

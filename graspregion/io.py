@@ -1,0 +1,204 @@
+"""Reading problem files and writing results: JSON in, JSON out.
+
+A problem file is a JSON object ``{"vertices": [[x, y], ...], "mu": 0.5}``; ``mu`` and ``name``
+are optional. Results are written atomically: to a temporary file beside the target, then
+renamed, so an interrupted run never leaves a partial file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .exceptions import InvalidInput
+from .region import Analysis
+
+__all__ = ["Problem", "analysis_to_dict", "load_problem", "write_json"]
+
+_ALLOWED_KEYS = ("vertices", "mu", "name")
+_MAX_FILE_BYTES = 64 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The contents of a problem file."""
+
+    vertices: list[list[float]]
+    mu: float | None
+    name: str | None
+
+
+def _reject_constant(token: str) -> None:
+    raise InvalidInput(f"{token} is not allowed: numbers must be finite")
+
+
+def load_problem(path: str | os.PathLike[str]) -> Problem:
+    """Read and check a problem file.
+
+    Raises
+    ------
+    InvalidInput
+        When the file is missing, unreadable, not JSON, or not of the documented shape.
+    """
+    where = str(path)
+    file = Path(path)
+    if file.is_dir():
+        raise InvalidInput(f"{where} is a directory, not a problem file")
+    try:
+        if file.stat().st_size > _MAX_FILE_BYTES:
+            raise InvalidInput(f"{where} is larger than {_MAX_FILE_BYTES // (1024 * 1024)} MiB")
+        text = file.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InvalidInput(f"{where}: no such file") from None
+    except UnicodeDecodeError:
+        raise InvalidInput(f"{where} is not a UTF-8 text file") from None
+    except OSError as exn:
+        raise InvalidInput(f"cannot read {where}: {exn.strerror or exn}") from None
+    if not text.strip():
+        raise InvalidInput(f"{where} is empty")
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exn:
+        raise InvalidInput(f"{where} is not valid JSON: {exn.msg} at line {exn.lineno} column {exn.colno}") from None
+    except InvalidInput as exn:
+        raise InvalidInput(f"{where}: {exn}") from None
+    except RecursionError:
+        raise InvalidInput(f"{where} is nested too deeply to be a problem file") from None
+    except ValueError as exn:  # e.g. an integer literal longer than Python's digit limit
+        raise InvalidInput(f"{where} is not a valid problem file: {exn}") from None
+    try:
+        return _problem_from_json(data)
+    except InvalidInput as exn:
+        raise InvalidInput(f"{where}: {exn}") from None
+
+
+def _problem_from_json(data: Any) -> Problem:
+    if not isinstance(data, dict):
+        raise InvalidInput("expected a JSON object with a 'vertices' key")
+    unknown = sorted(set(data) - set(_ALLOWED_KEYS))
+    if unknown:
+        raise InvalidInput(f"unknown key {unknown[0]!r} (allowed keys: {', '.join(_ALLOWED_KEYS)})")
+    if "vertices" not in data:
+        raise InvalidInput("missing key 'vertices'")
+    raw = data["vertices"]
+    if not isinstance(raw, list):
+        raise InvalidInput("'vertices' must be a list of [x, y] pairs")
+    vertices = []
+    for i, vertex in enumerate(raw):
+        if not isinstance(vertex, list) or len(vertex) != 2:
+            raise InvalidInput(f"vertex {i} must be a list [x, y] of two numbers, got {_short(vertex)}")
+        vertices.append([_finite_number(value, f"vertex {i}") for value in vertex])
+    mu = data.get("mu")
+    if mu is not None:
+        mu = _finite_number(mu, "'mu'")
+        if mu < 0:
+            raise InvalidInput(f"'mu' must be >= 0, got {mu:g}")
+    name = data.get("name")
+    if name is not None and not isinstance(name, str):
+        raise InvalidInput("'name' must be a string")
+    return Problem(vertices=vertices, mu=mu, name=name)
+
+
+def _finite_number(value: Any, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InvalidInput(f"{what} must contain numbers, got {_short(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise InvalidInput(f"{what} has a number too large to represent") from None
+    if not math.isfinite(number):
+        raise InvalidInput(f"{what} has a number too large to represent")
+    return number
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value) if not isinstance(value, (dict, list)) or len(str(value)) < 60 else type(value).__name__
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _array(values: np.ndarray) -> Any:
+    return np.asarray(values, dtype=float).tolist()
+
+
+def analysis_to_dict(analysis: Analysis, *, solver: str | None = None) -> dict[str, Any]:
+    """The full result of an analysis, as JSON-ready data.
+
+    Every candidate's span vectors, hyperplanes, volume and pieces (with vertices) are included,
+    which builds every region.
+    """
+    polygon = analysis.polygon
+    candidates = []
+    for candidate in analysis.candidates:
+        region = candidate.region
+        candidates.append(
+            {
+                "edges": list(candidate.edges),
+                "span_vectors": _array(candidate.span_vectors),
+                "hyperplanes": {"A": _array(region.A), "b": _array(region.b)},
+                "lengths": _array(region.lengths),
+                "volume": region.volume,
+                "box_volume": region.box_volume,
+                "fill_fraction": region.fill_fraction,
+                "pieces": [
+                    {
+                        "label": piece.label,
+                        "q": piece.q,
+                        "r": piece.r,
+                        "side": piece.side,
+                        "dimension": piece.dim,
+                        "A": _array(piece.A),
+                        "b": _array(piece.b),
+                        "vertices": _array(piece.vertices),
+                    }
+                    for piece in region.pieces
+                ],
+            }
+        )
+    return {
+        "input": {
+            "vertices": _array(polygon.vertices),
+            "mu": analysis.mu,
+            "fingers": analysis.fingers,
+            "solver": solver,
+        },
+        "polygon": {
+            "orientation": "counterclockwise" if polygon.is_counterclockwise else "clockwise",
+            "area": polygon.area,
+            "edges": [
+                {
+                    "index": i,
+                    "start": _array(polygon.edge_starts[i]),
+                    "direction": _array(polygon.edge_directions[i]),
+                    "length": float(polygon.edge_lengths[i]),
+                    "inward_normal": _array(polygon.inward_normals[i]),
+                }
+                for i in range(polygon.num_edges)
+            ],
+        },
+        "candidates": candidates,
+        "rejected": [list(edges) for edges in analysis.rejected],
+    }
+
+
+def write_json(data: Any, path: str | os.PathLike[str]) -> None:
+    """Write JSON to ``path`` atomically (temporary file in the same directory, then rename)."""
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise InvalidInput(f"cannot write {target}: directory {directory} does not exist")
+    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            json.dump(data, stream, indent=2, allow_nan=False)
+            stream.write("\n")
+        os.replace(temporary, target)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,346 @@
+"""Step 4: the Graspable Finger Position Region (paper Section 4, eq. 20-24).
+
+For a placement ``l`` in the edge box ``0 <= l <= L``, the fingers can hold the object exactly
+when some ``alpha >= 0, alpha != 0`` makes the moment ``sum_j alpha_j g_j(l)`` vanish (eq. 13),
+that is, when
+
+    min_j g_j(l) <= 0 <= max_j g_j(l).
+
+The set of such ``l`` is the union of the pieces ``V_qr^1 = {g_q >= 0, g_r <= 0}`` and
+``V_qr^2 = {g_q <= 0, g_r >= 0}`` over pairs of hyperplanes, cut by the box (eq. 22-24).
+A placement fails exactly when every ``g_j(l) > 0`` or every ``g_j(l) < 0``: the failing
+placements are two disjoint open convex polytopes, which makes membership one sign test per
+hyperplane and the volume exact (box minus the two failing polytopes).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate
+from .cone import span_vectors
+from .exceptions import InvalidInput
+from .hyperplanes import boundary_hyperplanes
+from .polygon import Polygon
+from .polytope import Polytope, polytope_from_halfspaces
+from .screening import friction_matrix, screen
+from .tolerances import LENGTH_RTOL
+
+__all__ = ["Analysis", "Candidate", "Piece", "Region", "analyze"]
+
+
+@dataclass(frozen=True, eq=False)
+class Piece(Polytope):
+    """One non-empty piece ``V_qr^side`` of eq. 22-23 (0-based ``q < r``, ``side`` 1 or 2).
+
+    ``side`` 1 is ``{g_q >= 0, g_r <= 0}`` and 2 is ``{g_q <= 0, g_r >= 0}``. When all hyperplanes
+    coincide (``J = 1``, or ``mu = 0`` with one line of action) the region is the hyperplane
+    itself and the single piece has ``q == r`` and ``side`` 0.
+    """
+
+    q: int = 0
+    r: int = 0
+    side: int = 0
+
+    @property
+    def label(self) -> str:
+        """The paper's name for the piece, 1-based: ``V_12^2`` is ``q=0, r=1, side=2``."""
+        return f"V_{self.q + 1}{self.r + 1}^{self.side}" if self.side else f"V_{self.q + 1}"
+
+
+class Region:
+    """The graspable finger positions ``V_l`` of one edge combination (eq. 24).
+
+    Parameters
+    ----------
+    A, b
+        ``(n, J)`` and ``(J,)`` boundary hyperplanes ``g_j(l) = A[:, j] . l + b[j]`` (eq. 14-19).
+    lengths
+        ``(n,)`` edge lengths ``L`` bounding the box ``0 <= l <= L`` (eq. 11-12).
+    scale
+        Length scale for tolerances (the object's :attr:`Polygon.size`).
+    solver
+        cvxpy LP solver for the pieces and the failing polytopes.
+
+    Notes
+    -----
+    The region is closed: a placement within ``LENGTH_RTOL * scale`` of the box or of a boundary
+    hyperplane (in distance) counts as on it.
+    """
+
+    def __init__(
+        self,
+        A: ArrayLike,
+        b: ArrayLike,
+        lengths: ArrayLike,
+        *,
+        scale: float,
+        solver: str | None = None,
+    ) -> None:
+        self._A = _readonly(A)
+        self._b = _readonly(b)
+        self._lengths = _readonly(lengths)
+        self._scale = float(scale)
+        self._solver = solver
+        self._tol = LENGTH_RTOL * self._scale
+        norms = np.linalg.norm(self._A, axis=0)
+        self._unit_A = self._A / norms
+        self._unit_b = self._b / norms
+
+    @property
+    def A(self) -> NDArray[np.float64]:
+        """``(n, J)`` hyperplane coefficients (eq. 14)."""
+        return self._A
+
+    @property
+    def b(self) -> NDArray[np.float64]:
+        """``(J,)`` hyperplane offsets (eq. 16)."""
+        return self._b
+
+    @property
+    def lengths(self) -> NDArray[np.float64]:
+        """``(n,)`` edge lengths: the box is ``0 <= l <= lengths``."""
+        return self._lengths
+
+    @property
+    def fingers(self) -> int:
+        """Dimension ``n`` of finger-position space."""
+        return len(self._lengths)
+
+    @property
+    def tol(self) -> float:
+        """Absolute membership tolerance, ``LENGTH_RTOL * scale``."""
+        return self._tol
+
+    @property
+    def box_volume(self) -> float:
+        """Volume of the edge box, ``prod(L)``."""
+        return float(np.prod(self._lengths))
+
+    def signed_distances(self, points: ArrayLike) -> NDArray[np.float64]:
+        """Signed distance from each point to each boundary hyperplane, ``(..., J)``."""
+        return np.asarray(points, dtype=float) @ self._unit_A + self._unit_b
+
+    def contains(self, points: ArrayLike) -> bool | NDArray[np.bool_]:
+        """Whether each placement is graspable.
+
+        Parameters
+        ----------
+        points
+            One ``(n,)`` placement or an ``(m, n)`` array of them.
+
+        Returns
+        -------
+        A bool for one placement, else an ``(m,)`` bool array.
+        """
+        x = np.asarray(points, dtype=float)
+        if x.ndim not in (1, 2) or x.shape[-1] != self.fingers:
+            raise InvalidInput(
+                f"points must have shape ({self.fingers},) or (m, {self.fingers}), got {x.shape}"
+            )
+        in_box = np.all((x >= -self._tol) & (x <= self._lengths + self._tol), axis=-1)
+        if self._A.shape[1] == 0:
+            inside = np.zeros(x.shape[:-1], dtype=bool)
+        else:
+            distances = self.signed_distances(x)
+            inside = in_box & (distances.min(axis=-1) <= self._tol) & (distances.max(axis=-1) >= -self._tol)
+        return bool(inside) if x.ndim == 1 else inside
+
+    @cached_property
+    def failing_sets(self) -> tuple[Polytope | None, Polytope | None]:
+        """The closures of the two convex sets of failing placements in the box.
+
+        ``{g_j(l) >= 0 for all j}`` and ``{g_j(l) <= 0 for all j}``, or None where empty. A
+        placement in the box fails exactly when it lies in the interior of one of them (relative
+        to the box), so they meet the region only on its boundary.
+        """
+        box_A, box_b = self._box()
+        results = []
+        for sign in (1.0, -1.0):
+            A = np.vstack([-sign * self._unit_A.T, box_A])
+            b = np.concatenate([sign * self._unit_b, box_b])
+            results.append(polytope_from_halfspaces(A, b, scale=self._scale, solver=self._solver)[0])
+        return results[0], results[1]
+
+    @cached_property
+    def volume(self) -> float:
+        """Exact ``n``-dimensional measure of ``V_l`` (eq. 24): box minus the failing sets."""
+        if self._A.shape[1] == 0:
+            return 0.0
+        failing = sum(p.volume for p in self.failing_sets if p is not None)
+        volume = self.box_volume - failing
+        # Cancellation leaves ~1e-16 relative when the region has measure zero.
+        return 0.0 if volume <= 1e-12 * self.box_volume else float(volume)
+
+    @property
+    def fill_fraction(self) -> float:
+        """Fraction of the edge box that is graspable, ``volume / prod(L)``."""
+        return self.volume / self.box_volume
+
+    @cached_property
+    def pieces(self) -> list[Piece]:
+        """The non-empty convex pieces ``V_qr^1`` and ``V_qr^2`` (eq. 22-23), for ``q < r``.
+
+        Hyperplanes that coincide (``mu = 0`` often gives several span vectors with one line of
+        action) are taken once, by their first index; when only one distinct hyperplane remains,
+        the region is that hyperplane within the box and is returned as a single piece.
+        """
+        box_A, box_b = self._box()
+        distinct = self._distinct_hyperplanes()
+        if not distinct:
+            return []
+        halfspaces: list[tuple[NDArray[np.float64], NDArray[np.float64], int, int, int]] = []
+        if len(distinct) == 1:
+            (q,) = distinct
+            a, c = self._unit_A[:, q], self._unit_b[q]
+            halfspaces.append((np.vstack([a, -a]), np.array([-c, c]), q, q, 0))
+        for q, r in itertools.combinations(distinct, 2):
+            a_q, a_r = self._unit_A[:, q], self._unit_A[:, r]
+            c_q, c_r = self._unit_b[q], self._unit_b[r]
+            halfspaces.append((np.vstack([-a_q, a_r]), np.array([c_q, -c_r]), q, r, 1))
+            halfspaces.append((np.vstack([a_q, -a_r]), np.array([-c_q, c_r]), q, r, 2))
+        pieces = []
+        for A, b, q, r, side in halfspaces:
+            polytope, _ = polytope_from_halfspaces(
+                np.vstack([A, box_A]), np.concatenate([b, box_b]), scale=self._scale, solver=self._solver
+            )
+            if polytope is not None:
+                pieces.append(
+                    Piece(
+                        A=polytope.A,
+                        b=polytope.b,
+                        vertices=polytope.vertices,
+                        interior_point=polytope.interior_point,
+                        tol=polytope.tol,
+                        q=q,
+                        r=r,
+                        side=side,
+                    )
+                )
+        return pieces
+
+    @property
+    def is_empty(self) -> bool:
+        """Whether no placement in the box balances the object."""
+        return not self.pieces
+
+    def _box(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        n = self.fingers
+        return np.vstack([-np.eye(n), np.eye(n)]), np.concatenate([np.zeros(n), self._lengths])
+
+    def _distinct_hyperplanes(self) -> list[int]:
+        distinct: list[int] = []
+        for j in range(self._A.shape[1]):
+            if not any(
+                np.max(np.abs(self._unit_A[:, j] - self._unit_A[:, k])) <= 1e-12
+                and abs(self._unit_b[j] - self._unit_b[k]) <= self._tol
+                for k in distinct
+            ):
+                distinct.append(j)
+        return distinct
+
+    def __repr__(self) -> str:
+        return f"Region(fingers={self.fingers}, hyperplanes={self._A.shape[1]})"
+
+
+@dataclass(frozen=True, eq=False)
+class Candidate:
+    """An edge combination that passes force screening (Section 3).
+
+    Attributes
+    ----------
+    polygon, edges, mu, solver
+        The object, the edges (increasing), the friction coefficient and the LP solver.
+    """
+
+    polygon: Polygon
+    edges: tuple[int, ...]
+    mu: float
+    solver: str | None = field(default=None, repr=False)
+
+    @cached_property
+    def span_vectors(self) -> NDArray[np.float64]:
+        """``H``, the ``(2n, J)`` span vectors of the force cone (eq. 7), max entry 1 per column."""
+        return _readonly(span_vectors(friction_matrix(self.polygon, self.edges, self.mu)))
+
+    @cached_property
+    def region(self) -> Region:
+        """The graspable finger position region, built on first access (eq. 24)."""
+        A, b = boundary_hyperplanes(self.polygon, self.edges, self.mu, self.span_vectors)
+        return Region(
+            A,
+            b,
+            self.polygon.edge_lengths[list(self.edges)],
+            scale=self.polygon.size,
+            solver=self.solver,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Analysis:
+    """Result of :func:`analyze`.
+
+    Attributes
+    ----------
+    polygon, fingers, mu
+        The inputs.
+    candidates
+        :class:`Candidate` objects, sorted by edges.
+    rejected
+        Edge tuples that fail force screening.
+    """
+
+    polygon: Polygon
+    fingers: int
+    mu: float
+    candidates: list[Candidate]
+    rejected: list[tuple[int, ...]]
+
+    def candidate(self, edges: tuple[int, ...]) -> Candidate:
+        """The candidate on these edges (in any order)."""
+        key = tuple(sorted(edges))
+        for candidate in self.candidates:
+            if candidate.edges == key:
+                return candidate
+        raise InvalidInput(f"edges {key} are not a candidate (rejected or not {self.fingers} edges)")
+
+
+def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None) -> Analysis:
+    """Screen every edge combination and set up the candidates' regions (Sections 3-4).
+
+    Screening runs now; span vectors, hyperplanes and regions are computed when first asked for.
+
+    Parameters
+    ----------
+    polygon
+        The object.
+    fingers
+        Number of fingers, ``2 <= fingers <= polygon.num_edges``.
+    mu
+        Coulomb friction coefficient, ``>= 0``.
+    solver
+        cvxpy LP solver (lower case) for screening and regions; default ``"clarabel"``.
+
+    Returns
+    -------
+    Analysis
+    """
+    friction = _validate.check_mu(mu)
+    accepted = screen(polygon, fingers, friction, solver=solver)
+    passed = set(accepted)
+    rejected = [
+        edges for edges in itertools.combinations(range(polygon.num_edges), fingers) if edges not in passed
+    ]
+    candidates = [Candidate(polygon, edges, friction, solver) for edges in accepted]
+    return Analysis(polygon, int(fingers), friction, candidates, rejected)
+
+
+def _readonly(values: ArrayLike) -> NDArray[np.float64]:
+    array = np.array(values, dtype=float)
+    array.setflags(write=False)
+    return array

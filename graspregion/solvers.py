@@ -1,0 +1,305 @@
+"""The LP and QP backends behind one small registry.
+
+Every function that solves an LP takes ``solver=``: the lower-case name of an installed cvxpy
+solver (``clarabel`` by default; also ``highs``, ``scs``, ``osqp``, ``scipy``, ``ecos``, ...). Every
+function that solves a QP takes ``solver=``: the lower-case name of an installed qpsolvers
+backend (``clarabel`` by default; see :data:`DEFAULT_QP_SOLVER`). Backends are imported on first
+use, so importing graspregion never fails because an optional solver is missing.
+
+Each backend's own statuses are mapped onto a few shared ones (:data:`OPTIMAL`,
+:data:`INFEASIBLE`, :data:`UNBOUNDED`, :data:`INACCURATE`, :data:`FAILED`); callers branch on
+those only. An "optimal" answer is trusted only after its residuals are checked.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+import warnings
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .exceptions import InvalidInput, SolverError
+
+__all__ = [
+    "DEFAULT_LP_SOLVER",
+    "DEFAULT_QP_SOLVER",
+    "LPSolution",
+    "QPSolution",
+    "available_lp_solvers",
+    "available_qp_solvers",
+    "solve_lp",
+    "solve_qp",
+]
+
+OPTIMAL = "optimal"
+INFEASIBLE = "infeasible"
+UNBOUNDED = "unbounded"
+INACCURATE = "inaccurate"
+FAILED = "failed"
+
+DEFAULT_LP_SOLVER = "clarabel"
+#: Measured on the force QPs of this problem family (see :func:`graspregion.min_norm_forces`):
+#: Clarabel, an interior-point method, meets the 1e-6 relative residual target on every test
+#: placement at default settings, in about 0.2 ms; OSQP needs tightened tolerances and polishing
+#: to get there and is slower at that accuracy.
+DEFAULT_QP_SOLVER = "clarabel"
+
+# Tight settings so that first-order and interior-point backends reach the accuracy our
+# tolerances assume (graspregion.tolerances: LP decisions at 1e-7 relative).
+_LP_OPTIONS: dict[str, dict[str, Any]] = {
+    "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200_000},
+    "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200_000},
+}
+_QP_OPTIONS: dict[str, dict[str, Any]] = {
+    "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200_000},
+    "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200_000},
+    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
+    "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
+}
+
+# Primal residual (relative to the data's magnitude) above which an "optimal" LP answer is refused.
+_LP_RESIDUAL_RTOL = 1e-7
+
+
+@dataclass(frozen=True)
+class LPSolution:
+    """Result of :func:`solve_lp`.
+
+    Attributes
+    ----------
+    x
+        Optimal point.
+    objective
+        ``c @ x``.
+    solver
+        Backend that solved it.
+    solve_time
+        Seconds spent in the backend's solve call.
+    """
+
+    x: NDArray[np.float64]
+    objective: float
+    solver: str
+    solve_time: float
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    """Result of :func:`solve_qp`: ``x`` is None unless ``status`` is :data:`OPTIMAL`."""
+
+    x: NDArray[np.float64] | None
+    status: str
+    raw_status: str
+    solver: str
+    solve_time: float
+
+
+# ------------------------------------------------------------------------------------ registry
+@cache
+def available_lp_solvers() -> tuple[str, ...]:
+    """Lower-case names of the installed cvxpy solvers that can solve LPs."""
+    import cvxpy
+
+    mixed_integer_only = {"ECOS_BB"}
+    return tuple(sorted(s.lower() for s in cvxpy.installed_solvers() if s not in mixed_integer_only))
+
+
+@cache
+def available_qp_solvers() -> tuple[str, ...]:
+    """Lower-case names of the installed qpsolvers backends."""
+    import qpsolvers
+
+    return tuple(sorted(qpsolvers.available_solvers))
+
+
+def resolve_lp_solver(solver: str | None) -> str:
+    """Check an LP solver name; None means :data:`DEFAULT_LP_SOLVER`."""
+    return _resolve(solver, DEFAULT_LP_SOLVER, available_lp_solvers(), "LP")
+
+
+def resolve_qp_solver(solver: str | None) -> str:
+    """Check a QP solver name; None means :data:`DEFAULT_QP_SOLVER`."""
+    return _resolve(solver, DEFAULT_QP_SOLVER, available_qp_solvers(), "QP")
+
+
+def _resolve(solver: str | None, default: str, installed: tuple[str, ...], kind: str) -> str:
+    if solver is None:
+        return default
+    if not isinstance(solver, str):
+        raise InvalidInput(f"solver must be a solver name (a string), got {solver!r}")
+    name = solver.lower()
+    if name not in installed:
+        raise InvalidInput(
+            f"{kind} solver {solver!r} is not installed; installed {kind} solvers: "
+            f"{', '.join(installed)} (install another with pip install graspregion[{name}])"
+        )
+    return name
+
+
+# ------------------------------------------------------------------------------------------ LP
+_CVXPY_STATUS = {
+    "optimal": OPTIMAL,
+    "optimal_inaccurate": INACCURATE,
+    "infeasible": INFEASIBLE,
+    "infeasible_inaccurate": INACCURATE,
+    "unbounded": UNBOUNDED,
+    "unbounded_inaccurate": INACCURATE,
+    "infeasible_or_unbounded": INFEASIBLE,
+    "user_limit": FAILED,
+    "solver_error": FAILED,
+}
+
+
+class _CachedLP:
+    """A parametrised cvxpy LP of fixed shape, compiled once and re-solved with new data."""
+
+    def __init__(self, n: int, m_ub: int, m_eq: int) -> None:
+        import cvxpy as cp
+
+        self.x = cp.Variable(n)
+        self.c = cp.Parameter(n)
+        constraints = []
+        self.A_ub = self.b_ub = self.A_eq = self.b_eq = None
+        if m_ub:
+            self.A_ub, self.b_ub = cp.Parameter((m_ub, n)), cp.Parameter(m_ub)
+            constraints.append(self.A_ub @ self.x <= self.b_ub)
+        if m_eq:
+            self.A_eq, self.b_eq = cp.Parameter((m_eq, n)), cp.Parameter(m_eq)
+            constraints.append(self.A_eq @ self.x == self.b_eq)
+        self.problem = cp.Problem(cp.Minimize(self.c @ self.x), constraints)
+
+
+@cache
+def _cached_lp(n: int, m_ub: int, m_eq: int, solver: str) -> _CachedLP:
+    # One compiled problem per shape and backend: backends keep warm-start state in it.
+    del solver
+    return _CachedLP(n, m_ub, m_eq)
+
+
+@cache
+def _silence_highs_banner() -> None:
+    """HiGHS prints a banner on stdout's file descriptor the first time it starts; swallow it."""
+    try:
+        import highspy
+    except ImportError:  # pragma: no cover - cvxpy's HiGHS interface needs highspy
+        return
+    with _stdout_fd_silenced():
+        highspy.Highs()
+
+
+@contextlib.contextmanager
+def _stdout_fd_silenced():  # type: ignore[no-untyped-def]
+    saved = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(null)
+        os.close(saved)
+
+
+def solve_lp(
+    c: NDArray[np.float64],
+    A_ub: NDArray[np.float64] | None = None,
+    b_ub: NDArray[np.float64] | None = None,
+    A_eq: NDArray[np.float64] | None = None,
+    b_eq: NDArray[np.float64] | None = None,
+    *,
+    solver: str | None = None,
+) -> LPSolution:
+    """Solve ``min c @ x  s.t.  A_ub x <= b_ub,  A_eq x = b_eq`` through cvxpy.
+
+    The LP must be feasible and bounded: graspregion only builds LPs that are, so any other
+    outcome is a solver failure.
+
+    Raises
+    ------
+    SolverError
+        If the backend fails, reports anything but an accurate optimum, or returns a point whose
+        residuals exceed ``1e-7`` relative to the data.
+    """
+    import cvxpy as cp
+
+    name = resolve_lp_solver(solver)
+    if name == "highs":
+        _silence_highs_banner()
+    c = np.asarray(c, dtype=float)
+    A_ub_ = np.zeros((0, c.size)) if A_ub is None else np.asarray(A_ub, dtype=float)
+    b_ub_ = np.zeros(0) if b_ub is None else np.asarray(b_ub, dtype=float)
+    A_eq_ = np.zeros((0, c.size)) if A_eq is None else np.asarray(A_eq, dtype=float)
+    b_eq_ = np.zeros(0) if b_eq is None else np.asarray(b_eq, dtype=float)
+    lp = _cached_lp(c.size, len(b_ub_), len(b_eq_), name)
+    lp.c.value = c
+    if lp.A_ub is not None:
+        lp.A_ub.value, lp.b_ub.value = A_ub_, b_ub_
+    if lp.A_eq is not None:
+        lp.A_eq.value, lp.b_eq.value = A_eq_, b_eq_
+    start = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lp.problem.solve(solver=name.upper(), **_LP_OPTIONS.get(name, {}))
+    except cp.error.SolverError as exn:
+        raise SolverError(name, FAILED, str(exn)) from exn
+    elapsed = time.perf_counter() - start
+    raw = str(lp.problem.status)
+    status = _CVXPY_STATUS.get(raw, FAILED)
+    if status != OPTIMAL or lp.x.value is None:
+        raise SolverError(name, raw, "on an LP that is feasible and bounded by construction")
+    x = np.asarray(lp.x.value, dtype=float)
+    residual = max(
+        float(np.max(A_ub_ @ x - b_ub_, initial=0.0)),
+        float(np.max(np.abs(A_eq_ @ x - b_eq_), initial=0.0)),
+    )
+    magnitude = 1.0 + max(float(np.max(np.abs(b_ub_), initial=0.0)), float(np.max(np.abs(b_eq_), initial=0.0)))
+    if residual > _LP_RESIDUAL_RTOL * magnitude:
+        raise SolverError(name, INACCURATE, f"reported optimal with primal residual {residual:.3g}")
+    return LPSolution(x=x, objective=float(c @ x), solver=name, solve_time=elapsed)
+
+
+# ------------------------------------------------------------------------------------------ QP
+def solve_qp(
+    P: NDArray[np.float64],
+    q: NDArray[np.float64],
+    G: NDArray[np.float64] | None,
+    h: NDArray[np.float64] | None,
+    A: NDArray[np.float64] | None,
+    b: NDArray[np.float64] | None,
+    *,
+    solver: str | None = None,
+) -> QPSolution:
+    """Solve ``min 1/2 x' P x + q' x  s.t.  G x <= h,  A x = b`` through qpsolvers.
+
+    Returns a :class:`QPSolution` whose ``status`` is :data:`OPTIMAL` or, when the backend
+    reports no solution, :data:`FAILED` with the backend's own status in ``raw_status``. Callers
+    decide infeasibility independently: a first-order backend's infeasibility report is not
+    trusted on its own.
+    """
+    import qpsolvers
+
+    name = resolve_qp_solver(solver)
+    problem = qpsolvers.Problem(P, q, G, h, A, b)
+    start = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            solution = qpsolvers.solve_problem(problem, solver=name, **_QP_OPTIONS.get(name, {}))
+    except Exception as exn:  # backends raise many kinds; all mean the same to the caller
+        raise SolverError(name, FAILED, f"{type(exn).__name__}: {exn}") from exn
+    elapsed = time.perf_counter() - start
+    raw = str(solution.extras.get("status", "found" if solution.found else "not found"))
+    if not solution.found or solution.x is None or not np.isfinite(solution.x).all():
+        return QPSolution(x=None, status=FAILED, raw_status=raw, solver=name, solve_time=elapsed)
+    return QPSolution(
+        x=np.asarray(solution.x, dtype=float), status=OPTIMAL, raw_status=raw, solver=name, solve_time=elapsed
+    )
