@@ -19,7 +19,7 @@ from . import __version__
 from ._table import format_matrix, format_table
 from .exceptions import GraspRegionError, InvalidInput, NotGraspable, SolverError
 from .forces import force_cone, min_norm_forces
-from .io import analysis_to_dict, load_problem, write_json
+from .io import analysis_to_dict, check_writable, load_problem, write_json
 from .polygon import Polygon
 from .region import analyze
 
@@ -102,6 +102,8 @@ def _load(path: str, mu_option: float | None) -> tuple[Polygon, float]:
 
 def _analyze(args: argparse.Namespace) -> int:
     polygon, mu = _load(args.file, args.mu)
+    if args.json and args.json != "-":
+        check_writable(args.json)
     analysis = analyze(polygon, args.fingers, mu, solver=args.solver)
     data = analysis_to_dict(analysis, solver=args.solver or "clarabel") if args.json else None
     if args.json == "-":

@@ -20,7 +20,7 @@ import numpy as np
 from .exceptions import InvalidInput
 from .region import Analysis
 
-__all__ = ["Problem", "analysis_to_dict", "load_problem", "write_json"]
+__all__ = ["Problem", "analysis_to_dict", "check_writable", "load_problem", "write_json"]
 
 _ALLOWED_KEYS = ("vertices", "mu", "name")
 _MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -187,12 +187,23 @@ def analysis_to_dict(analysis: Analysis, *, solver: str | None = None) -> dict[s
     }
 
 
+def check_writable(path: str | os.PathLike[str]) -> Path:
+    """The directory ``path`` would be written in; raise InvalidInput when it cannot be."""
+    target = Path(path)
+    directory = target.parent
+    if not directory.is_dir():
+        raise InvalidInput(f"cannot write {target}: directory {directory} does not exist")
+    if target.is_dir():
+        raise InvalidInput(f"cannot write {target}: it is a directory")
+    if not os.access(directory, os.W_OK):
+        raise InvalidInput(f"cannot write {target}: directory {directory} is not writable")
+    return directory
+
+
 def write_json(data: Any, path: str | os.PathLike[str]) -> None:
     """Write JSON to ``path`` atomically (temporary file in the same directory, then rename)."""
     target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise InvalidInput(f"cannot write {target}: directory {directory} does not exist")
+    directory = check_writable(target)
     handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as stream:

@@ -17,7 +17,7 @@ import contextlib
 import os
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from typing import Any
 
@@ -44,6 +44,10 @@ INACCURATE = "inaccurate"
 FAILED = "failed"
 
 DEFAULT_LP_SOLVER = "clarabel"
+#: Backends tried in turn, when no solver is pinned, after the default fails. HiGHS (simplex)
+#: comes first: it returns basic solutions and copes with the degenerate, nearly parallel
+#: constraints of thin pieces, where an interior-point method occasionally stalls.
+LP_FALLBACKS = ("highs", "scipy", "scs", "ecos", "osqp")
 #: Measured on the force QPs of this problem family (see :func:`graspregion.min_norm_forces`):
 #: Clarabel, an interior-point method, meets the 1e-6 relative residual target on every test
 #: placement at default settings, in about 0.2 ms; OSQP needs tightened tolerances and polishing
@@ -54,12 +58,12 @@ DEFAULT_QP_SOLVER = "clarabel"
 # tolerances assume (graspregion.tolerances: LP decisions at 1e-7 relative).
 _LP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
-    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200_000},
+    "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
     "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200_000},
 }
 _QP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
-    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200_000},
+    "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
     "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200_000},
     "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
@@ -83,12 +87,16 @@ class LPSolution:
         Backend that solved it.
     solve_time
         Seconds spent in the backend's solve call.
+    fallbacks
+        ``(solver, status)`` of each backend that failed before ``solver`` succeeded, when the
+        caller did not pin a solver.
     """
 
     x: NDArray[np.float64]
     objective: float
     solver: str
     solve_time: float
+    fallbacks: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -220,17 +228,45 @@ def solve_lp(
     """Solve ``min c @ x  s.t.  A_ub x <= b_ub,  A_eq x = b_eq`` through cvxpy.
 
     The LP must be feasible and bounded: graspregion only builds LPs that are, so any other
-    outcome is a solver failure.
+    outcome is a solver failure. With ``solver=None`` the default backend is tried first and, if
+    it fails, the others of :data:`LP_FALLBACKS` in turn; the solution records the failed
+    attempts in ``fallbacks``. A pinned solver is tried alone.
 
     Raises
     ------
     SolverError
-        If the backend fails, reports anything but an accurate optimum, or returns a point whose
-        residuals exceed ``1e-7`` relative to the data.
+        If the backend (every backend, when unpinned) fails, reports anything but an accurate
+        optimum, or returns a point whose residuals exceed ``1e-7`` relative to the data. The
+        message names each backend tried and its status.
     """
+    if solver is not None:
+        return _solve_lp_with(resolve_lp_solver(solver), c, A_ub, b_ub, A_eq, b_eq)
+    installed = available_lp_solvers()
+    chain = [DEFAULT_LP_SOLVER] + [name for name in LP_FALLBACKS if name in installed and name != DEFAULT_LP_SOLVER]
+    failures: list[SolverError] = []
+    for name in chain:
+        try:
+            solution = _solve_lp_with(name, c, A_ub, b_ub, A_eq, b_eq)
+        except SolverError as exn:
+            failures.append(exn)
+            continue
+        if failures:
+            solution = replace(solution, fallbacks=tuple((f.solver, f.status) for f in failures))
+        return solution
+    attempts = "; ".join(str(f) for f in failures)
+    raise SolverError(failures[0].solver, failures[0].status, f"and every fallback failed too: {attempts}")
+
+
+def _solve_lp_with(
+    name: str,
+    c: NDArray[np.float64],
+    A_ub: NDArray[np.float64] | None,
+    b_ub: NDArray[np.float64] | None,
+    A_eq: NDArray[np.float64] | None,
+    b_eq: NDArray[np.float64] | None,
+) -> LPSolution:
     import cvxpy as cp
 
-    name = resolve_lp_solver(solver)
     if name == "highs":
         _silence_highs_banner()
     c = np.asarray(c, dtype=float)
@@ -248,7 +284,10 @@ def solve_lp(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            lp.problem.solve(solver=name.upper(), **_LP_OPTIONS.get(name, {}))
+            # No warm start: cvxpy would update the previous backend object in place, and
+            # Clarabel's updated solver keeps the old data's equilibration, which made answers
+            # depend on what was solved before (seen as spurious "optimal_inaccurate").
+            lp.problem.solve(solver=name.upper(), warm_start=False, **_LP_OPTIONS.get(name, {}))
     except cp.error.SolverError as exn:
         raise SolverError(name, FAILED, str(exn)) from exn
     elapsed = time.perf_counter() - start

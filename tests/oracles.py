@@ -30,7 +30,6 @@ Tolerances (all documented at the functions that use them)
 from __future__ import annotations
 
 import itertools
-from typing import Optional, Sequence
 
 import numpy as np
 import scipy.sparse as sp

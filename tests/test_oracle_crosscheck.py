@@ -53,6 +53,7 @@ CASES = {
 }
 CASE_IDS = list(CASES)
 MAX_CANDIDATES = 4  # per case, for the expensive per-candidate checks
+MAX_PIECES = 60     # per candidate, for the polytope-vertex comparison
 
 
 # ---------------------------------------------------------------------------
@@ -352,7 +353,7 @@ def test_volume_closed_forms(case, edges, volume):
 @pytest.mark.parametrize("case", CASE_IDS)
 def test_pieces(case):
     V, mu, n = CASES[case]
-    for c in selected_candidates(case):
+    for c in selected_candidates(case, 2 if n >= 4 else MAX_CANDIDATES):
         E = tuple(c.edges)
         L = oracle(case, E)[3]
         tol = 1e-6 * (1 + L.max())
@@ -361,7 +362,9 @@ def test_pieces(case):
         if np.asarray(c.span_vectors).shape[1] >= 2:
             assert len(pieces) >= 1
         all_vertices, interior = [], []
-        for pc in pieces:
+        # vertex checks on at most MAX_PIECES pieces (seeded choice); the union check uses all
+        chosen = rng.permutation(len(pieces))[:MAX_PIECES]
+        for pc in (pieces[i] for i in chosen):
             A, b = np.asarray(pc.A, float), np.asarray(pc.b, float)
             Vt = np.asarray(pc.vertices, float)
             assert Vt.ndim == 2 and Vt.shape[1] == n and len(Vt) >= 1

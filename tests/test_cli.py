@@ -1,0 +1,201 @@
+"""The command line, run as a subprocess exactly as a user would."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER_FILE = ROOT / "examples" / "paper_quadrilateral.json"
+
+
+def run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "graspregion", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
+
+
+def assert_bad_input(result, fragment):
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert fragment in lines[0]
+    assert "Traceback" not in result.stderr
+    assert result.stdout == ""
+
+
+@pytest.fixture
+def write(tmp_path):
+    def _write(text, name="problem.json"):
+        path = tmp_path / name
+        path.write_text(text if isinstance(text, str) else json.dumps(text))
+        return path
+
+    return _write
+
+
+def test_example_file_is_the_papers_object():
+    from graspregion.paper import PAPER_MU, PAPER_VERTICES
+
+    data = json.loads(PAPER_FILE.read_text())
+    assert data["vertices"] == [list(v) for v in PAPER_VERTICES]
+    assert data["mu"] == PAPER_MU
+
+
+def test_analyze_prints_the_candidates_table():
+    result = run("analyze", PAPER_FILE, "--fingers", "2")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert "3 of 6 edge combinations pass force screening" in result.stdout
+    row = next(line for line in lines if line.strip().startswith("1,3"))
+    assert row.split() == ["1,3", "2", "26.875", "66", "40.72%"]
+    assert "rejected: 0,1 0,3 2,3" in result.stdout
+
+
+def test_analyze_json_to_stdout_has_the_full_result():
+    result = run("analyze", PAPER_FILE, "--fingers", "3", "--json", "-")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["input"]["fingers"] == 3 and data["input"]["mu"] == 0.5
+    assert data["input"]["vertices"] == [[2, 7], [2, 2], [13, 2], [8, 7]]
+    assert data["rejected"] == []
+    candidate = next(c for c in data["candidates"] if c["edges"] == [0, 1, 3])
+    assert np.array(candidate["span_vectors"]).shape == (6, 4)
+    assert np.array(candidate["hyperplanes"]["A"]).shape == (3, 4)
+    assert candidate["volume"] == pytest.approx(147.55104166666666, rel=1e-9)
+    pieces = {p["label"]: p for p in candidate["pieces"]}
+    assert len(pieces["V_34^2"]["vertices"]) == 8
+    assert np.array(pieces["V_34^1"]["vertices"]).shape == (4, 3)
+    assert data["polygon"]["edges"][2]["length"] == pytest.approx(5 * np.sqrt(2))
+
+
+def test_analyze_json_to_a_file(tmp_path):
+    out = tmp_path / "result.json"
+    result = run("analyze", PAPER_FILE, "--fingers", "2", "--mu", "0.3", "--json", out)
+    assert result.returncode == 0, result.stderr
+    data = json.loads(out.read_text())
+    assert data["input"]["mu"] == 0.3
+    assert [c["edges"] for c in data["candidates"]] == [[1, 3]]  # 2 x atan(0.3) < 45 degrees
+    assert list(tmp_path.iterdir()) == [out]  # no temporary file left behind
+
+
+def test_check_graspable_placement():
+    import graspregion as gr
+
+    result = run("check", PAPER_FILE, "--edges", "0,1,3", "--at", "2.015625,6.19166666667,1.3")
+    assert result.returncode == 0, result.stderr
+    assert "graspable: yes (4 force-cone generators)" in result.stdout
+    printed = float(result.stdout.split("sum of |f|^2 = ")[1].split()[0])
+    polygon = gr.Polygon(json.loads(PAPER_FILE.read_text())["vertices"])
+    forces = gr.min_norm_forces(polygon, (0, 1, 3), [2.015625, 6.19166666667, 1.3], 0.5)
+    assert printed == pytest.approx(float(np.sum(forces**2)), rel=1e-5)
+
+
+def test_check_ungraspable_placement_and_wrench():
+    result = run("check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,8,5")
+    assert result.returncode == 0, result.stderr
+    assert "graspable: no" in result.stdout
+    assert "minimum-norm forces: none" in result.stdout
+    # Not graspable without a load, but the object's weight (100 at the centroid, x = 6.3725)
+    # can rest on a bottom finger right under the centroid.
+    result = run("check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,4.3725,5", "--wrench", "0,-100,-637.25", "--min-normal", "0.1")
+    assert result.returncode == 0, result.stderr
+    assert "graspable: no" in result.stdout
+    assert "minimum-norm forces (normal force >= 0.1, wrench (0, -100, -637.25))" in result.stdout
+
+
+def test_demo_reproduces_section_6():
+    result = run("demo")
+    assert result.returncode == 0, result.stderr
+    out = result.stdout
+    for fragment in [
+        "p1: 0.894 l2 + 0.894 l4 = 7.603",
+        "p3: 0.716 l1 + 0.537 l2 + 0.894 l4 = 6.708",
+        "V_12^2 (10 vertices",
+        "V_34^2 (8 vertices",
+        "l_a = mean of the vertices of V_34^2 (eq. 45) = (2.016, 6.192, 1.300): graspable = True",
+        "l_b = (1, 8, 5) (eq. 47): graspable = False",
+        "Force cone at l_a (eq. 46): 4 generators",
+        "1,2    2-3",
+    ]:
+        assert fragment in out, fragment
+
+
+def test_console_script_is_installed():
+    script = shutil.which("graspregion")
+    if script is None:
+        pytest.skip("graspregion console script not on PATH")
+    result = subprocess.run([script, "--version"], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0 and result.stdout.startswith("graspregion ")
+
+
+BAD_FILES = [
+    ("{not json", "not valid JSON"),
+    ("", "is empty"),
+    ("[1, 2, 3]", "JSON object"),
+    ({"mu": 0.5}, "missing key 'vertices'"),
+    ({"vertices": "abc", "mu": 0.5}, "list of [x, y] pairs"),
+    ({"vertices": [[0, 0], [1, 0], [0]], "mu": 0.5}, "vertex 2 must be a list"),
+    ({"vertices": [[0, 0], [1, "x"], [0, 1]], "mu": 0.5}, "must contain numbers"),
+    ({"vertices": [[0, 0], [1, True], [0, 1]], "mu": 0.5}, "must contain numbers"),
+    ('{"vertices": [[0, 0], [1, NaN], [0, 1]], "mu": 0.5}', "NaN is not allowed"),
+    ('{"vertices": [[0, 0], [1, 1e400], [0, 1]], "mu": 0.5}', "too large"),
+    ({"vertices": [[0, 0], [1, 0], [0, 1]], "mu": -1}, "'mu' must be >= 0"),
+    ({"vertices": [[0, 0], [1, 0], [0, 1]], "mu": "high"}, "'mu' must contain numbers"),
+    ({"vertices": [[0, 0], [1, 0], [0, 1]], "Mu": 0.5}, "unknown key 'Mu'"),
+    ({"vertices": [[0, 0], [1, 1], [1, 0], [0, 1]], "mu": 0.5}, "self-intersecting"),
+    ({"vertices": [[0, 0], [1, 0]], "mu": 0.5}, "at least 3 vertices"),
+    ({"vertices": [[0, 0], [1, 0], [0, 1]]}, "no 'mu'"),
+    ("[" * 100000 + "]" * 100000, "nested too deeply"),
+]
+
+
+@pytest.mark.parametrize(("content", "fragment"), BAD_FILES)
+def test_bad_files_exit_2_with_one_line(write, content, fragment):
+    path = write(content)
+    assert_bad_input(run("analyze", path, "--fingers", "2"), fragment)
+
+
+def test_missing_file_and_directory(tmp_path):
+    assert_bad_input(run("analyze", tmp_path / "nope.json", "--fingers", "2"), "no such file")
+    assert_bad_input(run("analyze", tmp_path, "--fingers", "2"), "is a directory")
+
+
+def test_binary_file(write, tmp_path):
+    path = tmp_path / "binary.json"
+    path.write_bytes(b"\xff\xfe\x00\x81garbage")
+    assert_bad_input(run("analyze", path, "--fingers", "2"), "not a UTF-8")
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["analyze", PAPER_FILE, "--fingers", "5"], "fingers must be between 2 and the number of edges (4)"),
+        (["analyze", PAPER_FILE, "--fingers", "1"], "fingers must be between 2"),
+        (["analyze", PAPER_FILE, "--fingers", "two"], "invalid int value"),
+        (["analyze", PAPER_FILE], "--fingers"),
+        (["analyze", PAPER_FILE, "--fingers", "2", "--mu", "-0.5"], "mu must be >= 0"),
+        (["analyze", PAPER_FILE, "--fingers", "2", "--mu", "nan"], "finite"),
+        (["analyze", PAPER_FILE, "--fingers", "2", "--solver", "nosuch"], "not installed"),
+        (["check", PAPER_FILE, "--edges", "0,1,9", "--at", "1,1,1"], "edge index 9 is out of range"),
+        (["check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,1,7"], "outside edge 3"),
+        (["check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,1"], "3 coordinates"),
+        (["check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,x,1"], "comma-separated floats"),
+        (["check", PAPER_FILE, "--edges", "0,0,3", "--at", "1,1,1"], "different edge"),
+        (["check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,1,1", "--wrench", "0,1"], "three numbers"),
+        (["check", PAPER_FILE, "--edges", "a,b", "--at", "1,1"], "comma-separated ints"),
+        (["bogus"], "invalid choice"),
+        ([], "choose a command"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(args, fragment):
+    assert_bad_input(run(*args), fragment)
+
+
+def test_json_to_missing_directory(tmp_path):
+    assert_bad_input(run("analyze", PAPER_FILE, "--fingers", "2", "--json", tmp_path / "no" / "out.json"), "does not exist")
