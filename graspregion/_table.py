@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+from numpy.typing import ArrayLike
+
 
 def format_table(headers: Sequence[str], rows: Sequence[Sequence[object]], *, indent: str = "  ") -> str:
     """Left-aligned text columns under a header row and a rule."""
@@ -14,11 +17,14 @@ def format_table(headers: Sequence[str], rows: Sequence[Sequence[object]], *, in
     return "\n".join(lines)
 
 
-def format_matrix(matrix: Sequence[Sequence[float]], *, row_labels: Sequence[str] | None = None, digits: int = 3, indent: str = "  ") -> str:
+def format_matrix(
+    matrix: ArrayLike, *, row_labels: Sequence[str] | None = None, digits: int = 3, indent: str = "  "
+) -> str:
     """A numeric matrix, right-aligned, with optional row labels."""
-    labels = list(row_labels) if row_labels is not None else [""] * len(matrix)
+    values = np.atleast_2d(np.asarray(matrix, dtype=float))
+    labels = list(row_labels) if row_labels is not None else [""] * len(values)
     label_width = max((len(s) for s in labels), default=0)
-    text = [[fixed_point(float(v), digits) for v in row] for row in matrix]
+    text = [[fixed_point(float(v), digits) for v in row] for row in values]
     width = max((len(v) for row in text for v in row), default=0)
     lines = []
     for label, row in zip(labels, text, strict=True):

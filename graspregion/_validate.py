@@ -29,9 +29,7 @@ def check_fingers(fingers: object, polygon: Polygon) -> int:
         raise InvalidInput(f"fingers must be an integer, got {fingers!r}")
     count = int(fingers)
     if not 2 <= count <= polygon.num_edges:
-        raise InvalidInput(
-            f"fingers must be between 2 and the number of edges ({polygon.num_edges}), got {count}"
-        )
+        raise InvalidInput(f"fingers must be between 2 and the number of edges ({polygon.num_edges}), got {count}")
     return count
 
 
@@ -44,9 +42,7 @@ def check_edges(edges: object, polygon: Polygon) -> tuple[int, ...]:
             raise InvalidInput(f"edge indices must be integers, got {edge!r}")
         index = int(edge)
         if not 0 <= index < polygon.num_edges:
-            raise InvalidInput(
-                f"edge index {index} is out of range: the polygon has edges 0..{polygon.num_edges - 1}"
-            )
+            raise InvalidInput(f"edge index {index} is out of range: the polygon has edges 0..{polygon.num_edges - 1}")
         result.append(index)
     if len(result) < 2:
         raise InvalidInput(f"a grasp needs at least 2 fingers, got edges {tuple(result)}")
@@ -62,9 +58,7 @@ def check_placement(placement: ArrayLike, edges: tuple[int, ...], polygon: Polyg
     except (TypeError, ValueError):
         raise InvalidInput(f"placement must be a sequence of numbers, got {placement!r}") from None
     if values.shape != (len(edges),):
-        raise InvalidInput(
-            f"placement must have {len(edges)} coordinates (one per finger), got shape {values.shape}"
-        )
+        raise InvalidInput(f"placement must have {len(edges)} coordinates (one per finger), got shape {values.shape}")
     if not np.isfinite(values).all():
         raise InvalidInput(f"placement coordinates must be finite, got {values.tolist()}")
     lengths = polygon.edge_lengths[list(edges)]
@@ -73,8 +67,7 @@ def check_placement(placement: ArrayLike, edges: tuple[int, ...], polygon: Polyg
     if outside.size:
         i = int(outside[0])
         raise InvalidInput(
-            f"placement l[{i}] = {values[i]:g} is outside edge {edges[i]}, "
-            f"whose positions run from 0 to {lengths[i]:g}"
+            f"placement l[{i}] = {values[i]:g} is outside edge {edges[i]}, whose positions run from 0 to {lengths[i]:g}"
         )
     return np.clip(values, 0.0, lengths)
 

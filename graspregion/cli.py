@@ -80,8 +80,15 @@ def _build_parser() -> argparse.ArgumentParser:
     check_cmd.add_argument("--edges", type=_number_list(int, "--edges"), required=True, help="edges, e.g. 0,1,3")
     check_cmd.add_argument("--at", type=_number_list(float, "--at"), required=True, help="positions l, e.g. 2,6,1.3")
     check_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
-    check_cmd.add_argument("--wrench", type=_number_list(float, "--wrench"), default=[0.0, 0.0, 0.0], help="external wrench fx,fy,tau (torque about the origin)")
-    check_cmd.add_argument("--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)")
+    check_cmd.add_argument(
+        "--wrench",
+        type=_number_list(float, "--wrench"),
+        default=[0.0, 0.0, 0.0],
+        help="external wrench fx,fy,tau (torque about the origin)",
+    )
+    check_cmd.add_argument(
+        "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
+    )
     check_cmd.add_argument("--solver", help="qpsolvers backend for the forces (default clarabel)")
     check_cmd.set_defaults(run=_check)
 
@@ -112,12 +119,21 @@ def _analyze(args: argparse.Namespace) -> int:
         return 0
     orientation = "counterclockwise" if polygon.is_counterclockwise else "clockwise"
     total = len(analysis.candidates) + len(analysis.rejected)
-    print(f"polygon: {polygon.num_edges} edges, {orientation}, area {polygon.area:.6g}; mu = {mu:g}; {analysis.fingers} fingers")
+    shape = f"{polygon.num_edges} edges, {orientation}, area {polygon.area:.6g}"
+    print(f"polygon: {shape}; mu = {mu:g}; {analysis.fingers} fingers")
     print(f"{len(analysis.candidates)} of {total} edge combinations pass force screening")
     rows = []
     for candidate in analysis.candidates:
         region = candidate.region
-        rows.append((candidate.edges, candidate.span_vectors.shape[1], region.volume, region.box_volume, f"{100 * region.fill_fraction:.2f}%"))
+        rows.append(
+            (
+                candidate.edges,
+                candidate.span_vectors.shape[1],
+                region.volume,
+                region.box_volume,
+                f"{100 * region.fill_fraction:.2f}%",
+            )
+        )
     if rows:
         print(format_table(["edges", "J", "volume", "box volume", "fill"], rows))
     if analysis.rejected:
@@ -137,7 +153,12 @@ def _check(args: argparse.Namespace) -> int:
     n = len(edges)
     points = polygon.contact_points(edges, placement)
     print(f"edges {','.join(map(str, edges))} at l = ({', '.join(f'{v:g}' for v in placement)}), mu = {mu:g}")
-    print(format_table(["finger", "edge", "l", "x", "y"], [(i, edges[i], float(placement[i]), float(points[i, 0]), float(points[i, 1])) for i in range(n)]))
+    print(
+        format_table(
+            ["finger", "edge", "l", "x", "y"],
+            [(i, edges[i], float(placement[i]), float(points[i, 0]), float(points[i, 1])) for i in range(n)],
+        )
+    )
     if cone.shape[1]:
         print(f"graspable: yes ({cone.shape[1]} force-cone generators)")
         print("force-cone generators (columns, unit norm):")
@@ -147,14 +168,24 @@ def _check(args: argparse.Namespace) -> int:
         print("graspable: no (no finger forces balance the object here)")
     wrench = ", ".join(f"{v:g}" for v in args.wrench)
     try:
-        forces = min_norm_forces(polygon, edges, placement, mu, wrench=args.wrench, min_normal=args.min_normal, solver=args.solver)
+        forces = min_norm_forces(
+            polygon, edges, placement, mu, wrench=args.wrench, min_normal=args.min_normal, solver=args.solver
+        )
     except NotGraspable:
         print(f"minimum-norm forces: none satisfy normal force >= {args.min_normal:g} with wrench ({wrench})")
         return 0
     normals = polygon.inward_normals[list(edges)]
     tangents = polygon.edge_directions[list(edges)]
     rows = [
-        (i, edges[i], float(forces[i, 0]), float(forces[i, 1]), float(np.linalg.norm(forces[i])), float(forces[i] @ normals[i]), float(forces[i] @ tangents[i]))
+        (
+            i,
+            edges[i],
+            float(forces[i, 0]),
+            float(forces[i, 1]),
+            float(np.linalg.norm(forces[i])),
+            float(forces[i] @ normals[i]),
+            float(forces[i] @ tangents[i]),
+        )
         for i in range(n)
     ]
     print(f"minimum-norm forces (normal force >= {args.min_normal:g}, wrench ({wrench})):")

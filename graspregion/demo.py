@@ -39,11 +39,20 @@ def paper_demo() -> str:
     say("")
     say(f"Object (Fig. 4): {polygon.num_edges} vertices, counterclockwise, area {polygon.area:g}, mu = {mu:g}")
     cones = polygon.friction_edges(mu)
-    rows = []
+    rows: list[tuple[object, ...]] = []
     for i in range(polygon.num_edges):
         r0, t, n = polygon.edge_starts[i], polygon.edge_directions[i], polygon.inward_normals[i]
         rows.append(
-            (i, i + 1, _vec(r0), _vec(t), f"{polygon.edge_lengths[i]:.3f}", _vec(n), _vec(cones[i, 0]), _vec(cones[i, 1]))
+            (
+                i,
+                i + 1,
+                _vec(r0),
+                _vec(t),
+                f"{polygon.edge_lengths[i]:.3f}",
+                _vec(n),
+                _vec(cones[i, 0]),
+                _vec(cones[i, 1]),
+            )
         )
     say(format_table(["edge", "paper", "r0", "t", "L", "inward n", "e_i1", "e_i2"], rows))
     say("")
@@ -56,7 +65,15 @@ def paper_demo() -> str:
         rows = []
         for candidate in analysis.candidates:
             margin = equilibrium_margin(friction_matrix(polygon, candidate.edges, mu))
-            rows.append((candidate.edges, _paper_edges(candidate.edges), candidate.span_vectors.shape[1], f"{candidate.region.volume:.4f}", f"{margin:.1e}"))
+            rows.append(
+                (
+                    candidate.edges,
+                    _paper_edges(candidate.edges),
+                    candidate.span_vectors.shape[1],
+                    f"{candidate.region.volume:.4f}",
+                    f"{margin:.1e}",
+                )
+            )
         say(format_table(["edges", "paper", "J", "region volume", "LP margin"], rows))
         say("  rejected: " + (", ".join(f"{e} (paper {_paper_edges(e)})" for e in analysis.rejected) or "none"))
         say("")
@@ -101,13 +118,16 @@ def paper_demo() -> str:
         piece = pieces[label]
         say(f"  {label} ({len(piece.vertices)} vertices, {note}):")
         say(format_matrix(piece.vertices, row_labels=[f"v{k + 1}" for k in range(len(piece.vertices))], indent="    "))
-    say(f"  {len(three.region.pieces)} non-empty pieces in all; region volume {three.region.volume:.6g} of the {three.region.box_volume:g} box")
+    region = three.region
+    volume = f"region volume {region.volume:.6g} of the {region.box_volume:g} box"
+    say(f"  {len(region.pieces)} non-empty pieces in all; {volume}")
     say("")
 
     l_a = pieces["V_34^2"].vertices.mean(axis=0)
     l_b = np.array([1.0, 8.0, 5.0])
-    say(f"l_a = mean of the vertices of V_34^2 (eq. 45) = ({', '.join(f'{v:.3f}' for v in l_a)}): graspable = {three.region.contains(l_a)}")
-    say(f"l_b = (1, 8, 5) (eq. 47): graspable = {three.region.contains(l_b)}")
+    l_a_text = ", ".join(f"{v:.3f}" for v in l_a)
+    say(f"l_a = mean of the vertices of V_34^2 (eq. 45) = ({l_a_text}): graspable = {region.contains(l_a)}")
+    say(f"l_b = (1, 8, 5) (eq. 47): graspable = {region.contains(l_b)}")
     say("")
     cone = force_cone(polygon, three.edges, l_a, mu)
     say(f"Force cone at l_a (eq. 46): {cone.shape[1]} generators, columns scaled to unit norm; rows f1x .. f4y:")

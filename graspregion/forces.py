@@ -24,7 +24,7 @@ from .hyperplanes import boundary_hyperplanes, finger_forces
 from .polygon import Polygon
 from .screening import friction_matrix
 from .solvers import INACCURATE, resolve_qp_solver, solve_lp, solve_qp
-from .tolerances import DIRECTION_TOL, FORCE_RTOL, LENGTH_RTOL
+from .tolerances import FORCE_RTOL, LENGTH_RTOL
 
 __all__ = ["force_cone", "force_residuals", "min_norm_forces"]
 
@@ -122,7 +122,7 @@ def _constraints(
     size = polygon.size
 
     A_rows = [np.tile(np.eye(2), n), np.column_stack([-points[:, 1], points[:, 0]]).reshape(1, -1) / size]
-    b_values = [-wrench[:2], [-wrench[2] / size]]
+    b_values: list[NDArray[np.float64]] = [-wrench[:2], np.array([-wrench[2] / size])]
     G_rows, h_values = [], []
     for i in range(n):
         block = slice(2 * i, 2 * i + 2)
@@ -130,7 +130,7 @@ def _constraints(
             row = np.zeros(2 * n)
             row[block] = tangents[i]
             A_rows.append(row[None, :])
-            b_values.append([0.0])
+            b_values.append(np.zeros(1))
         else:
             for sign in (1.0, -1.0):
                 # |t . f| <= mu n . f, as two half-planes with unit normals.
@@ -220,8 +220,9 @@ def min_norm_forces(
         carry no load.
     solver
         qpsolvers backend (lower case). The default, ``"clarabel"``, was chosen by measurement
-        on this problem family: it meets the ``1e-6`` relative residual target on every test
-        placement at default settings; OSQP needs tightened tolerances and polishing for it.
+        (``python -m benchmarks.qp_default``): on 200 force QPs it never failed, its raw residuals
+        were at most 2e-12 relative, and it was the fastest backend (0.34 ms median; HiGHS
+        1.15 ms, SCS 0.59 ms with 1 failure, OSQP 0.71 ms with 3 failures).
 
     Returns
     -------

@@ -19,9 +19,7 @@ from .polygon import Polygon
 __all__ = ["boundary_hyperplanes", "finger_forces"]
 
 
-def finger_forces(
-    polygon: Polygon, edges: Sequence[int], mu: float, k: NDArray[np.float64]
-) -> NDArray[np.float64]:
+def finger_forces(polygon: Polygon, edges: Sequence[int], mu: float, k: NDArray[np.float64]) -> NDArray[np.float64]:
     """Finger forces ``F = E2 k`` (eq. 15, 25) for one or many force-component vectors.
 
     Parameters

@@ -144,9 +144,7 @@ class Polygon:
         -------
         ``(d, 2, 2)`` array: ``[i, 0]`` is ``e_i1`` and ``[i, 1]`` is ``e_i2``.
         """
-        cone = np.stack(
-            [self._normals + mu * self._directions, self._normals - mu * self._directions], axis=1
-        )
+        cone = np.stack([self._normals + mu * self._directions, self._normals - mu * self._directions], axis=1)
         return cone / np.linalg.norm(cone, axis=2, keepdims=True)
 
     def contact_points(self, edges: Sequence[int], placement: ArrayLike) -> NDArray[np.float64]:
@@ -185,9 +183,7 @@ def _check_edge_lengths(lengths: NDArray[np.float64], size: float) -> None:
         i = int(short[0])
         j = (i + 1) % len(lengths)
         hint = " (do not repeat the first vertex at the end)" if j == 0 else ""
-        raise InvalidPolygon(
-            f"edge {i} has zero length: vertex {j} repeats vertex {i}{hint}"
-        )
+        raise InvalidPolygon(f"edge {i} has zero length: vertex {j} repeats vertex {i}{hint}")
 
 
 def _check_not_collinear(points: NDArray[np.float64], size: float) -> None:
@@ -241,18 +237,17 @@ def _check_simple(points: NDArray[np.float64], tol: float) -> None:
         batch = counts[position:stop]
         left = np.repeat(np.arange(position, stop), batch)
         offsets = np.arange(batch.sum()) - np.repeat(np.cumsum(batch) - batch, batch)
-        i, j = order[left], order[left + 1 + offsets]
-        crossing = _segments_meet(starts, ends, i, j, d, tol)
+        first, second = order[left], order[left + 1 + offsets]
+        crossing = _segments_meet(starts, ends, first, second, d, tol)
         if crossing.any():
-            pairs = np.sort(np.column_stack([i[crossing], j[crossing]]), axis=1)
-            candidate = tuple(int(k) for k in pairs[np.lexsort(pairs.T[::-1])[0]])
+            pairs = np.sort(np.column_stack([first[crossing], second[crossing]]), axis=1)
+            lowest = pairs[np.lexsort(pairs.T[::-1])[0]]
+            candidate = (int(lowest[0]), int(lowest[1]))
             if first_bad is None or candidate < first_bad:
-                first_bad = candidate  # type: ignore[assignment]
+                first_bad = candidate
         position = stop
     if first_bad is not None:
-        raise InvalidPolygon(
-            f"polygon is self-intersecting: edges {first_bad[0]} and {first_bad[1]} intersect"
-        )
+        raise InvalidPolygon(f"polygon is self-intersecting: edges {first_bad[0]} and {first_bad[1]} intersect")
 
 
 def _segments_meet(

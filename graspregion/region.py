@@ -140,9 +140,7 @@ class Region:
         """
         x = np.asarray(points, dtype=float)
         if x.ndim not in (1, 2) or x.shape[-1] != self.fingers:
-            raise InvalidInput(
-                f"points must have shape ({self.fingers},) or (m, {self.fingers}), got {x.shape}"
-            )
+            raise InvalidInput(f"points must have shape ({self.fingers},) or (m, {self.fingers}), got {x.shape}")
         in_box = np.all((x >= -self._tol) & (x <= self._lengths + self._tol), axis=-1)
         if self._A.shape[1] == 0:
             inside = np.zeros(x.shape[:-1], dtype=bool)
@@ -333,9 +331,7 @@ def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = N
     friction = _validate.check_mu(mu)
     accepted = screen(polygon, fingers, friction, solver=solver)
     passed = set(accepted)
-    rejected = [
-        edges for edges in itertools.combinations(range(polygon.num_edges), fingers) if edges not in passed
-    ]
+    rejected = [edges for edges in itertools.combinations(range(polygon.num_edges), fingers) if edges not in passed]
     candidates = [Candidate(polygon, edges, friction, solver) for edges in accepted]
     return Analysis(polygon, int(fingers), friction, candidates, rejected)
 

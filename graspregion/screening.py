@@ -47,9 +47,7 @@ def equilibrium_margin(E1: NDArray[np.float64], *, solver: str | None = None) ->
     return max(0.0, solve_lp(c, A_ub, b_ub, A_eq, np.ones(1), solver=solver).objective)
 
 
-def screen(
-    polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None
-) -> list[tuple[int, ...]]:
+def screen(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None) -> list[tuple[int, ...]]:
     """Edge combinations whose fingers can balance forces (eq. 4).
 
     One LP per combination of ``fingers`` distinct edges: the combination passes when

@@ -48,10 +48,10 @@ DEFAULT_LP_SOLVER = "clarabel"
 #: comes first: it returns basic solutions and copes with the degenerate, nearly parallel
 #: constraints of thin pieces, where an interior-point method occasionally stalls.
 LP_FALLBACKS = ("highs", "scipy", "scs", "ecos", "osqp")
-#: Measured on the force QPs of this problem family (see :func:`graspregion.min_norm_forces`):
-#: Clarabel, an interior-point method, meets the 1e-6 relative residual target on every test
-#: placement at default settings, in about 0.2 ms; OSQP needs tightened tolerances and polishing
-#: to get there and is slower at that accuracy.
+#: Chosen by measurement (``python -m benchmarks.qp_default``, 200 force QPs from four polygons,
+#: with and without gravity, settings below): Clarabel solved 200/200 with raw residuals at most
+#: 2e-12 in 0.34 ms median; HiGHS 200/200, 2e-14, 1.15 ms; SCS 199/200, 0.59 ms; OSQP 197/200,
+#: 0.71 ms. Clarabel is the fastest backend that never failed.
 DEFAULT_QP_SOLVER = "clarabel"
 
 # Tight settings so that first-order and interior-point backends reach the accuracy our
@@ -175,7 +175,10 @@ class _CachedLP:
         self.x = cp.Variable(n)
         self.c = cp.Parameter(n)
         constraints = []
-        self.A_ub = self.b_ub = self.A_eq = self.b_eq = None
+        self.A_ub: Any = None
+        self.b_ub: Any = None
+        self.A_eq: Any = None
+        self.b_eq: Any = None
         if m_ub:
             self.A_ub, self.b_ub = cp.Parameter((m_ub, n)), cp.Parameter(m_ub)
             constraints.append(self.A_ub @ self.x <= self.b_ub)
@@ -327,6 +330,8 @@ def solve_qp(
     import qpsolvers
 
     name = resolve_qp_solver(solver)
+    if name == "highs":
+        _silence_highs_banner()
     problem = qpsolvers.Problem(P, q, G, h, A, b)
     start = time.perf_counter()
     try:

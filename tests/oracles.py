@@ -27,6 +27,7 @@ Tolerances (all documented at the functions that use them)
   tolerances cannot hide a violation.
 * ``ANGLE_TOL = 1e-9`` rad for the angular-gap screening test.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -147,8 +148,8 @@ def _scaled_wrench_matrices(vertices, edges, points, mu):
     R = object_scale(vertices)
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     N, n = pts.shape
-    r = r0[None, :, :] + pts[:, :, None] * t[None, :, :]          # (N, n, 2)
-    tau = cross2(r[:, :, None, :], dirs[None, :, :, :])           # (N, n, 2)
+    r = r0[None, :, :] + pts[:, :, None] * t[None, :, :]  # (N, n, 2)
+    tau = cross2(r[:, :, None, :], dirs[None, :, :, :])  # (N, n, 2)
     G = np.empty((N, 3, 2 * n))
     G[:, 0, :] = dirs[:, :, 0].reshape(-1)[None, :]
     G[:, 1, :] = dirs[:, :, 1].reshape(-1)[None, :]
@@ -175,12 +176,12 @@ def batched_min_residual(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     G = np.asarray(G, dtype=float)
     N, p, m = G.shape
-    nv = m + 1                                    # k (m) and s (1) per block
+    nv = m + 1  # k (m) and s (1) per block
     blk = np.arange(N)
     # inequality rows: +G k - s <= 0 and -G k - s <= 0 (2p rows per block)
     rows, cols, vals = [], [], []
     for sgn, off in ((1.0, 0), (-1.0, p)):
-        rr = (blk[:, None, None] * 2 * p + off + np.arange(p)[None, :, None])
+        rr = blk[:, None, None] * 2 * p + off + np.arange(p)[None, :, None]
         cc = blk[:, None, None] * nv + np.arange(m)[None, None, :]
         rows.append(np.broadcast_to(rr, (N, p, m)).ravel())
         cols.append(np.broadcast_to(cc, (N, p, m)).ravel())
@@ -188,17 +189,24 @@ def batched_min_residual(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rows.append((blk[:, None] * 2 * p + off + np.arange(p)[None, :]).ravel())
         cols.append(np.repeat(blk * nv + m, p))
         vals.append(-np.ones(N * p))
-    A_ub = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(2 * p * N, nv * N))
-    A_eq = sp.csr_matrix((np.ones(N * m),
-                          (np.repeat(blk, m), (blk[:, None] * nv + np.arange(m)[None, :]).ravel())),
-                         shape=(N, nv * N))
+    A_ub = sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(2 * p * N, nv * N)
+    )
+    A_eq = sp.csr_matrix(
+        (np.ones(N * m), (np.repeat(blk, m), (blk[:, None] * nv + np.arange(m)[None, :]).ravel())), shape=(N, nv * N)
+    )
     c = np.zeros(nv * N)
     c[blk * nv + m] = 1.0
-    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(2 * p * N), A_eq=A_eq, b_eq=np.ones(N),
-                  bounds=(0, None), method="highs-ds",
-                  options={"primal_feasibility_tolerance": 1e-10,
-                           "dual_feasibility_tolerance": 1e-10})
+    res = linprog(
+        c,
+        A_ub=A_ub,
+        b_ub=np.zeros(2 * p * N),
+        A_eq=A_eq,
+        b_eq=np.ones(N),
+        bounds=(0, None),
+        method="highs-ds",
+        options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    )
     if res.status != 0:  # pragma: no cover - always feasible (any k on simplex)
         raise RuntimeError(f"batched LP failed: {res.message}")
     k = np.clip(res.x.reshape(N, nv)[:, :m], 0.0, None)
@@ -212,7 +220,7 @@ def direct_residual(vertices, edges, points, mu, chunk: int = 1500) -> np.ndarra
     G = _scaled_wrench_matrices(vertices, edges, points, mu)
     out = np.empty(G.shape[0])
     for s in range(0, G.shape[0], chunk):
-        out[s:s + chunk] = batched_min_residual(G[s:s + chunk])[0]
+        out[s : s + chunk] = batched_min_residual(G[s : s + chunk])[0]
     return out
 
 
@@ -347,7 +355,7 @@ def hyperplanes_from_span(vertices, edges, mu, H: np.ndarray):
     r0, t, _, dirs, _ = contact_setup(vertices, edges, mu)
     n = len(edges)
     H = np.asarray(H, dtype=float).reshape(2 * n, -1)
-    f = np.einsum("icx,icj->ijx", dirs, H.reshape(n, 2, -1))      # (n, J, 2)
+    f = np.einsum("icx,icj->ijx", dirs, H.reshape(n, 2, -1))  # (n, J, 2)
     A = cross2(t[:, None, :], f)
     b = cross2(r0[:, None, :], f).sum(axis=0)
     return A, b
@@ -398,9 +406,16 @@ def oracle_hyperplanes(vertices, edges, mu):
 # Polytopes
 # ---------------------------------------------------------------------------
 def _lp(c, A_ub, b_ub, A_eq=None, b_eq=None, bounds=(None, None)):
-    return linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds,
-                   method="highs", options={"primal_feasibility_tolerance": 1e-10,
-                                            "dual_feasibility_tolerance": 1e-10})
+    return linprog(
+        c,
+        A_ub=A_ub,
+        b_ub=b_ub,
+        A_eq=A_eq,
+        b_eq=b_eq,
+        bounds=bounds,
+        method="highs",
+        options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    )
 
 
 def _dedupe_points(P: np.ndarray, tol: float) -> np.ndarray:
@@ -469,7 +484,7 @@ def _vertices_rec(A, b, tol, scale):
     # lower-dimensional: find implicit equalities
     eq = np.zeros(m, dtype=bool)
     for i in range(m):
-        res = _lp(A[i], A, b)                      # min A_i x  -> max slack
+        res = _lp(A[i], A, b)  # min A_i x  -> max slack
         if res.status != 0:
             raise RuntimeError(res.message)
         eq[i] = b[i] - res.fun <= tol
@@ -477,7 +492,7 @@ def _vertices_rec(A, b, tol, scale):
     x0, *_ = np.linalg.lstsq(E, f, rcond=None)
     U, s, Vt = np.linalg.svd(E)
     rank = int(np.sum(s > 1e-10 * max(1.0, s[0] if len(s) else 1.0)))
-    N = Vt[rank:].T                                 # (n, n - rank)
+    N = Vt[rank:].T  # (n, n - rank)
     if N.shape[1] == 0:
         ok = np.all(A @ x0 <= b + 10 * tol)
         return x0[None, :] if ok else np.zeros((0, n))
@@ -568,8 +583,9 @@ def reference_force_cone(vertices, edges, l, mu) -> np.ndarray:
     if not in_box(vertices, edges, l[None, :])[0]:
         return np.zeros((2 * n, 0))
     _, _, _, dirs, _ = contact_setup(vertices, edges, mu)
-    M = np.vstack([force_matrix_E1(vertices, edges, mu),
-                   moment_row(vertices, edges, l, mu)[None, :] / object_scale(vertices)])
+    M = np.vstack(
+        [force_matrix_E1(vertices, edges, mu), moment_row(vertices, edges, l, mu)[None, :] / object_scale(vertices)]
+    )
     K = brute_force_extreme_rays(M)
     if K.shape[1] == 0:
         return np.zeros((2 * n, 0))
@@ -591,8 +607,7 @@ def in_cone(G: np.ndarray, x: np.ndarray, rtol: float = 1e-7) -> bool:
     return bool(rnorm <= rtol * max(1.0, np.linalg.norm(x)))
 
 
-def reference_min_norm_forces(vertices, edges, l, mu, wrench=(0.0, 0.0, 0.0),
-                              min_normal: float = 1.0):
+def reference_min_norm_forces(vertices, edges, l, mu, wrench=(0.0, 0.0, 0.0), min_normal: float = 1.0):
     """cvxpy model of the minimum-norm grasp-force QP.
 
     ``min sum |f_i|^2`` s.t. ``sum f_i + (wx, wy) = 0``,
@@ -614,17 +629,15 @@ def reference_min_norm_forces(vertices, edges, l, mu, wrench=(0.0, 0.0, 0.0),
     tf = cp.sum(cp.multiply(F, t), axis=1)
     nf = cp.sum(cp.multiply(F, nn), axis=1)
     torque = cp.sum(cp.multiply(r[:, 0], F[:, 1]) - cp.multiply(r[:, 1], F[:, 0]))
-    cons = [cp.sum(F, axis=0) + w[:2] == 0, torque + w[2] == 0,
-            tf <= mu * nf, -tf <= mu * nf, nf >= min_normal]
+    cons = [cp.sum(F, axis=0) + w[:2] == 0, torque + w[2] == 0, tf <= mu * nf, -tf <= mu * nf, nf >= min_normal]
     prob = cp.Problem(cp.Minimize(cp.sum_squares(F)), cons)
-    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-10, tol_gap_rel=1e-10,
-               tol_feas=1e-10)
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
     if prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         return None
     if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         raise RuntimeError(f"cvxpy status {prob.status}")
     Fv = np.asarray(F.value)
-    return Fv, float(np.sum(Fv ** 2))
+    return Fv, float(np.sum(Fv**2))
 
 
 def gravity_wrench(vertices, weight: float = 1.0) -> tuple[float, float, float]:

@@ -103,7 +103,18 @@ def test_check_ungraspable_placement_and_wrench():
     assert "minimum-norm forces: none" in result.stdout
     # Not graspable without a load, but the object's weight (100 at the centroid, x = 6.3725)
     # can rest on a bottom finger right under the centroid.
-    result = run("check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,4.3725,5", "--wrench", "0,-100,-637.25", "--min-normal", "0.1")
+    result = run(
+        "check",
+        PAPER_FILE,
+        "--edges",
+        "0,1,3",
+        "--at",
+        "1,4.3725,5",
+        "--wrench",
+        "0,-100,-637.25",
+        "--min-normal",
+        "0.1",
+    )
     assert result.returncode == 0, result.stderr
     assert "graspable: no" in result.stdout
     assert "minimum-norm forces (normal force >= 0.1, wrench (0, -100, -637.25))" in result.stdout
@@ -198,4 +209,6 @@ def test_bad_arguments_exit_2_with_one_line(args, fragment):
 
 
 def test_json_to_missing_directory(tmp_path):
-    assert_bad_input(run("analyze", PAPER_FILE, "--fingers", "2", "--json", tmp_path / "no" / "out.json"), "does not exist")
+    assert_bad_input(
+        run("analyze", PAPER_FILE, "--fingers", "2", "--json", tmp_path / "no" / "out.json"), "does not exist"
+    )

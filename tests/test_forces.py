@@ -37,7 +37,11 @@ def brute_force_min_norm(polygon, edges, l, mu, wrench, min_normal):
     rhs_eq = [-wrench[0], -wrench[1], -wrench[2]]
     G, h = [], []
     for i in range(n):
-        for row, bound in (((tangents[i] - mu * normals[i]), 0.0), ((-tangents[i] - mu * normals[i]), 0.0), (-normals[i], -min_normal)):
+        for row, bound in (
+            ((tangents[i] - mu * normals[i]), 0.0),
+            ((-tangents[i] - mu * normals[i]), 0.0),
+            (-normals[i], -min_normal),
+        ):
             full = np.zeros(2 * n)
             full[2 * i : 2 * i + 2] = row
             G.append(full)

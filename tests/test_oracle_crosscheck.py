@@ -13,6 +13,7 @@ Tolerances
 * Sets of span vectors / force-cone directions / vertices are compared with
   max-abs tolerances 1e-9 / NNLS rtol 1e-7 / 1e-6 * (1 + max L).
 """
+
 import functools
 import itertools
 import pathlib
@@ -53,7 +54,7 @@ CASES = {
 }
 CASE_IDS = list(CASES)
 MAX_CANDIDATES = 4  # per case, for the expensive per-candidate checks
-MAX_PIECES = 60     # per candidate, for the polytope-vertex comparison
+MAX_PIECES = 60  # per candidate, for the polytope-vertex comparison
 
 
 # ---------------------------------------------------------------------------
@@ -63,12 +64,12 @@ def seed_of(*parts) -> int:
     return zlib.crc32(repr(parts).encode())
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def polygon(case):
     return gr.Polygon(np.asarray(CASES[case][0], dtype=float))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def analysis(case):
     _, mu, n = CASES[case]
     return gr.analyze(polygon(case), n, mu)
@@ -80,7 +81,7 @@ def selected_candidates(case, k=MAX_CANDIDATES):
     return cands[::step][:k]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def oracle(case, edges):
     """Oracle span vectors, hyperplanes and lengths for an edge tuple."""
     V, mu, _ = CASES[case]
@@ -202,11 +203,10 @@ def test_region_hyperplanes_are_moments_of_span_vectors(case):
 
 def test_paper_three_finger_span_vectors_and_points():
     c = {tuple(x.edges): x for x in analysis("paper-mu0.5-n3").candidates}[(0, 1, 3)]
-    exact = np.array([[0, 0, 0, 1, 0, 1], [0, 0, 1, 0, 1, 0],
-                      [0, 0.8, 0, 0.6, 1, 0], [0.8, 0, 0, 1, 0.6, 0]], float).T
+    exact = np.array([[0, 0, 0, 1, 0, 1], [0, 0, 1, 0, 1, 0], [0, 0.8, 0, 0.6, 1, 0], [0.8, 0, 0, 1, 0.6, 0]], float).T
     assert column_sets_equal(c.span_vectors, exact, 1e-9)
-    assert not c.region.contains(np.array([1.0, 8.0, 5.0]))        # l_b, eq. (47)
-    assert c.region.contains(np.array([2.016, 6.191, 1.300]))      # l_a, eq. (45)
+    assert not c.region.contains(np.array([1.0, 8.0, 5.0]))  # l_b, eq. (47)
+    assert c.region.contains(np.array([2.016, 6.191, 1.300]))  # l_a, eq. (45)
 
 
 # ---------------------------------------------------------------------------
@@ -290,12 +290,15 @@ def test_membership_outside_box_is_false(case):
         assert contains_many(c.region, inside).all()
 
 
-@pytest.mark.parametrize("case, edges, on_line", [
-    # mu = 0, parallel opposite edges: graspable iff the normals are collinear, l0 + l1 = 6
-    ("paper-mu0-n2", (1, 3), lambda s: np.array([s, 6.0 - s])),
-    # mu = 1, 90-degree corner: the single span vector gives the line l0 + l1 = 5
-    ("paper-mu1-n2", (0, 1), lambda s: np.array([s, 5.0 - s])),
-])
+@pytest.mark.parametrize(
+    "case, edges, on_line",
+    [
+        # mu = 0, parallel opposite edges: graspable iff the normals are collinear, l0 + l1 = 6
+        ("paper-mu0-n2", (1, 3), lambda s: np.array([s, 6.0 - s])),
+        # mu = 1, 90-degree corner: the single span vector gives the line l0 + l1 = 5
+        ("paper-mu1-n2", (0, 1), lambda s: np.array([s, 5.0 - s])),
+    ],
+)
 def test_measure_zero_regions_are_closed(case, edges, on_line):
     V, mu, _ = CASES[case]
     c = {tuple(x.edges): x for x in analysis(case).candidates}[edges]
@@ -335,13 +338,16 @@ def test_volume_matches_monte_carlo(case):
         assert abs(c.region.volume - est) <= 4 * se, (E, c.region.volume, est, se)
 
 
-@pytest.mark.parametrize("case, edges, volume", [
-    ("paper-mu0.5-n2", (1, 3), 66 - 3.5 ** 2 / 2 - 33.0),      # 3.5 <= l0 + l1 <= 8.5
-    ("paper-mu0.5-n2", (1, 2), 25 / (6 * np.sqrt(2))),
-    ("paper-mu0.5-n2", (0, 2), 49 * np.sqrt(2) / 24),
-    ("paper-mu0-n2", (1, 3), 0.0),
-    ("rectangle-mu0-n4", (0, 1, 2, 3), 288.0),                 # (l0+l2-6)(l1+l3-4) <= 0
-])
+@pytest.mark.parametrize(
+    "case, edges, volume",
+    [
+        ("paper-mu0.5-n2", (1, 3), 66 - 3.5**2 / 2 - 33.0),  # 3.5 <= l0 + l1 <= 8.5
+        ("paper-mu0.5-n2", (1, 2), 25 / (6 * np.sqrt(2))),
+        ("paper-mu0.5-n2", (0, 2), 49 * np.sqrt(2) / 24),
+        ("paper-mu0-n2", (1, 3), 0.0),
+        ("rectangle-mu0-n4", (0, 1, 2, 3), 288.0),  # (l0+l2-6)(l1+l3-4) <= 0
+    ],
+)
 def test_volume_closed_forms(case, edges, volume):
     c = {tuple(x.edges): x for x in analysis(case).candidates}[edges]
     assert c.region.volume == pytest.approx(volume, rel=1e-9, abs=1e-9)
@@ -383,13 +389,14 @@ def test_pieces(case):
 
         P = rng.uniform(size=(200, n)) * L
 
-        def in_union(X):
+        def in_union(X, pieces=pieces):
             out = np.zeros(len(X), dtype=bool)
             for pc in pieces:
                 A, b = np.asarray(pc.A, float), np.asarray(pc.b, float)
                 slack = 1e-9 * (np.linalg.norm(A, axis=1) * (1 + np.abs(X).max()) + np.abs(b))
                 out |= np.all(X @ A.T <= b + slack, axis=1)
             return out
+
         keep = robust_mask(case, E, P)
         uni, got = in_union(P), contains_many(c.region, P)
         want = o.direct_graspable_batch(V, E, P, mu)
@@ -447,8 +454,14 @@ def test_force_cone_paper_la():
 # ---------------------------------------------------------------------------
 # minimum-norm forces
 # ---------------------------------------------------------------------------
-MIN_NORM_CASES = ["paper-mu0.5-n2", "paper-mu0.5-n3", "paperCW-mu0.5-n3", "pentagon-mu0.3-n3",
-                  "hexagon-mu0.8-n2", "rectangle-mu0.2-n3"]
+MIN_NORM_CASES = [
+    "paper-mu0.5-n2",
+    "paper-mu0.5-n3",
+    "paperCW-mu0.5-n3",
+    "pentagon-mu0.3-n3",
+    "hexagon-mu0.8-n2",
+    "rectangle-mu0.2-n3",
+]
 
 
 def _check_min_norm(case, E, l, wrench, min_normal):
@@ -458,10 +471,9 @@ def _check_min_norm(case, E, l, wrench, min_normal):
         with pytest.raises(gr.NotGraspable):
             gr.min_norm_forces(polygon(case), E, l, mu, wrench=wrench, min_normal=min_normal)
         return False
-    F = np.asarray(gr.min_norm_forces(polygon(case), E, l, mu, wrench=wrench, min_normal=min_normal),
-                   float)
+    F = np.asarray(gr.min_norm_forces(polygon(case), E, l, mu, wrench=wrench, min_normal=min_normal), float)
     assert F.shape == (n, 2)
-    assert np.sum(F ** 2) == pytest.approx(ref[1], rel=1e-6), (E, l, wrench)
+    assert np.sum(F**2) == pytest.approx(ref[1], rel=1e-6), (E, l, wrench)
     fr, tr, cv, mn = o.equilibrium_residuals(V, E, l, mu, F, wrench)
     size = 1.0 + np.abs(F).sum()
     assert fr <= 1e-6 * size

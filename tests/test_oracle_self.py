@@ -6,14 +6,14 @@ Expected values are derived by hand / in closed form for the paper's object
 are in equilibrium iff the common force line is ``r2 - r1`` and it lies in
 cone 1 and in minus cone 2; this gives the closed-form regions below.
 """
+
 import itertools
 import math
 
 import numpy as np
+import oracles as o
 import pytest
 from scipy.optimize import linprog
-
-import oracles as o
 
 V = o.PAPER_VERTICES
 MU = 0.5
@@ -29,7 +29,7 @@ def point_in_polygon(p, verts) -> bool:
     x, y = p
     inside = False
     vv = np.asarray(verts, dtype=float)
-    for (x1, y1), (x2, y2) in zip(vv, np.roll(vv, -1, axis=0)):
+    for (x1, y1), (x2, y2) in zip(vv, np.roll(vv, -1, axis=0), strict=False):
         if (y1 > y) != (y2 > y):
             xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
             if xc > x:
@@ -83,20 +83,29 @@ def test_paper_geometry_matches_printed_values():
     np.testing.assert_allclose(t, [[0, -1], [1, 0], [-0.707, 0.707], [-1, 0]], atol=1e-3)
     np.testing.assert_allclose(L, [5, 11, 7.071, 6], atol=1e-3)
     np.testing.assert_allclose(n, [[1, 0], [0, 1], [-SQ2 / 2, -SQ2 / 2], [0, -1]], atol=1e-12)
-    printed = [[0.894, -0.447], [0.894, 0.447], [0.447, 0.894], [-0.447, 0.894],
-               [-0.949, -0.316], [-0.316, -0.949], [-0.447, -0.894], [0.447, -0.894]]
+    printed = [
+        [0.894, -0.447],
+        [0.894, 0.447],
+        [0.447, 0.894],
+        [-0.447, 0.894],
+        [-0.949, -0.316],
+        [-0.316, -0.949],
+        [-0.447, -0.894],
+        [0.447, -0.894],
+    ]
     np.testing.assert_allclose(o.force_matrix_E1(V, (0, 1, 2, 3), MU).T, printed, atol=1e-3)
     assert o.signed_area(V) == pytest.approx(42.5)
     assert o.signed_area(o.PAPER_CW_VERTICES) == pytest.approx(-42.5)
 
 
-@pytest.mark.parametrize("verts", [o.PAPER_VERTICES, o.PAPER_CW_VERTICES, o.CONVEX_PENTAGON,
-                                   o.NONCONVEX_HEXAGON, o.RECTANGLE])
+@pytest.mark.parametrize(
+    "verts", [o.PAPER_VERTICES, o.PAPER_CW_VERTICES, o.CONVEX_PENTAGON, o.NONCONVEX_HEXAGON, o.RECTANGLE]
+)
 def test_normals_point_inward(verts):
     start, t, L, n = o.edge_geometry(verts)
     mid = start + 0.5 * L[:, None] * t
-    assert all(point_in_polygon(m + 1e-3 * nn, verts) for m, nn in zip(mid, n))
-    assert not any(point_in_polygon(m - 1e-3 * nn, verts) for m, nn in zip(mid, n))
+    assert all(point_in_polygon(m + 1e-3 * nn, verts) for m, nn in zip(mid, n, strict=False))
+    assert not any(point_in_polygon(m - 1e-3 * nn, verts) for m, nn in zip(mid, n, strict=False))
 
 
 def test_centroid_and_gravity_wrench():
@@ -111,8 +120,7 @@ def test_centroid_and_gravity_wrench():
 # ---------------------------------------------------------------------------
 # direct LP: closed forms on the paper's object
 # ---------------------------------------------------------------------------
-@pytest.mark.parametrize("edges, rule", [((1, 3), closed_form_13), ((1, 2), closed_form_12),
-                                         ((0, 2), closed_form_02)])
+@pytest.mark.parametrize("edges, rule", [((1, 3), closed_form_13), ((1, 2), closed_form_12), ((0, 2), closed_form_02)])
 def test_direct_graspable_matches_two_finger_closed_forms(edges, rule):
     L = lengths(V, edges)
     P = box_samples(L, 600, seed=11)
@@ -207,8 +215,13 @@ def test_direct_screen_agrees_with_lp():
                 gap = np.diff(np.concatenate([ang, [ang[0] + 2 * np.pi]])).max()
                 if abs(gap - np.pi) < 1e-6:
                     continue  # numerically borderline; decided by tolerance
-                res = linprog(np.zeros(2 * n), A_eq=np.vstack([E1, np.ones(2 * n)]),
-                              b_eq=[0, 0, 1], bounds=(0, None), method="highs")
+                res = linprog(
+                    np.zeros(2 * n),
+                    A_eq=np.vstack([E1, np.ones(2 * n)]),
+                    b_eq=[0, 0, 1],
+                    bounds=(0, None),
+                    method="highs",
+                )
                 assert (res.status == 0) == (comb in screened)
                 compared += 1
     assert compared > 150
@@ -220,8 +233,9 @@ def test_direct_screen_agrees_with_lp():
 def _as_column_set_equal(X, Y, tol):
     if X.shape != Y.shape:
         return False
-    return all(np.min(np.max(np.abs(Y - x[:, None]), axis=0)) <= tol for x in X.T) and \
-        all(np.min(np.max(np.abs(X - y[:, None]), axis=0)) <= tol for y in Y.T)
+    return all(np.min(np.max(np.abs(Y - x[:, None]), axis=0)) <= tol for x in X.T) and all(
+        np.min(np.max(np.abs(X - y[:, None]), axis=0)) <= tol for y in Y.T
+    )
 
 
 def test_span_vectors_paper_two_and_three_fingers():
@@ -229,12 +243,10 @@ def test_span_vectors_paper_two_and_three_fingers():
     assert _as_column_set_equal(H13, np.array([[0, 1], [1, 0], [0, 1], [1, 0]], float), 1e-12)
     H = o.brute_force_span_vectors(o.force_matrix_E1(V, (0, 1, 3), MU))
     # exact: e12 = (2,1)/sqrt5, e22 = (-1,2)/sqrt5, e41 = (-1,-2)/sqrt5, ...
-    exact = np.array([[0, 0, 0, 1, 0, 1], [0, 0, 1, 0, 1, 0],
-                      [0, 0.8, 0, 0.6, 1, 0], [0.8, 0, 0, 1, 0.6, 0]], float).T
+    exact = np.array([[0, 0, 0, 1, 0, 1], [0, 0, 1, 0, 1, 0], [0, 0.8, 0, 0.6, 1, 0], [0.8, 0, 0, 1, 0.6, 0]], float).T
     assert _as_column_set_equal(H, exact, 1e-12)
     # the paper's printed eq. (29), columns rescaled to max entry 1
-    printed = np.array([[0, 0, 0, 1.333], [0, 0, 0.8, 0], [0, 1, 0, 0],
-                        [1, 0, 0.6, 1.667], [0, 1, 1, 1], [1, 0, 0, 0]])
+    printed = np.array([[0, 0, 0, 1.333], [0, 0, 0.8, 0], [0, 1, 0, 0], [1, 0, 0.6, 1.667], [0, 1, 1, 1], [1, 0, 0, 0]])
     assert _as_column_set_equal(H, printed / printed.max(axis=0), 2e-3)
 
 
@@ -245,9 +257,16 @@ def test_span_vectors_mu_zero_duplicates():
     assert _as_column_set_equal(H, want, 1e-12)
 
 
-@pytest.mark.parametrize("verts, mu, n", [(o.PAPER_VERTICES, 0.5, 3), (o.PAPER_VERTICES, 0.5, 4),
-                                          (o.CONVEX_PENTAGON, 0.3, 3), (o.NONCONVEX_HEXAGON, 0.8, 4),
-                                          (o.RECTANGLE, 0.0, 4)])
+@pytest.mark.parametrize(
+    "verts, mu, n",
+    [
+        (o.PAPER_VERTICES, 0.5, 3),
+        (o.PAPER_VERTICES, 0.5, 4),
+        (o.CONVEX_PENTAGON, 0.3, 3),
+        (o.NONCONVEX_HEXAGON, 0.8, 4),
+        (o.RECTANGLE, 0.0, 4),
+    ],
+)
 def test_span_vectors_are_extreme_and_complete(verts, mu, n):
     rng = np.random.default_rng(3)
     for comb in o.direct_screen(verts, n, mu)[:4]:
@@ -262,8 +281,7 @@ def test_span_vectors_are_extreme_and_complete(verts, mu, n):
         Hs = H / H.sum(axis=0)
         for _ in range(10):  # complete: LP optimum over the slice is attained at a column
             c = rng.normal(size=2 * n)
-            res = linprog(c, A_eq=np.vstack([E1, np.ones(2 * n)]), b_eq=[0, 0, 1],
-                          bounds=(0, None), method="highs")
+            res = linprog(c, A_eq=np.vstack([E1, np.ones(2 * n)]), b_eq=[0, 0, 1], bounds=(0, None), method="highs")
             assert res.status == 0
             assert res.fun == pytest.approx(np.min(c @ Hs), abs=1e-9)
 
@@ -273,8 +291,14 @@ def test_span_vectors_are_extreme_and_complete(verts, mu, n):
 # ---------------------------------------------------------------------------
 def test_hyperplanes_match_paper_eq_33_to_39():
     H, A, b = o.oracle_hyperplanes(V, (0, 1, 3), MU)
-    printed = np.array([[0, 0.894, 0.894, -7.602], [0, 0.894, 0.894, -3.130],
-                        [0.716, 0.537, 0.894, -6.708], [1.192, 1.491, 0.894, -9.091]])
+    printed = np.array(
+        [
+            [0, 0.894, 0.894, -7.602],
+            [0, 0.894, 0.894, -3.130],
+            [0.716, 0.537, 0.894, -6.708],
+            [1.192, 1.491, 0.894, -9.091],
+        ]
+    )
     mine = np.vstack([A, b[None, :]]).T
     mine = mine * (0.894 / mine[:, 2])[:, None]  # positive rescaling
     assert _as_column_set_equal(mine.T, printed.T, 3e-3)
@@ -290,9 +314,14 @@ def test_hyperplanes_match_paper_eq_33_to_39():
 
 
 CRITERION_CASES = [
-    (o.PAPER_VERTICES, 0.5, 2), (o.PAPER_VERTICES, 0.5, 3), (o.PAPER_VERTICES, 0.5, 4),
-    (o.PAPER_CW_VERTICES, 0.5, 3), (o.CONVEX_PENTAGON, 0.3, 3), (o.NONCONVEX_HEXAGON, 0.8, 2),
-    (o.NONCONVEX_HEXAGON, 0.8, 4), (o.RECTANGLE, 0.0, 4),
+    (o.PAPER_VERTICES, 0.5, 2),
+    (o.PAPER_VERTICES, 0.5, 3),
+    (o.PAPER_VERTICES, 0.5, 4),
+    (o.PAPER_CW_VERTICES, 0.5, 3),
+    (o.CONVEX_PENTAGON, 0.3, 3),
+    (o.NONCONVEX_HEXAGON, 0.8, 2),
+    (o.NONCONVEX_HEXAGON, 0.8, 4),
+    (o.RECTANGLE, 0.0, 4),
 ]
 
 
@@ -346,10 +375,15 @@ def test_rectangle_mu0_closed_form_membership():
     np.testing.assert_array_equal(got, s[keep] < 0)
 
 
-@pytest.mark.parametrize("verts, mu, edges", [(o.PAPER_VERTICES, 0.5, (1, 3)),
-                                              (o.PAPER_VERTICES, 0.5, (0, 1, 3)),
-                                              (o.CONVEX_PENTAGON, 0.3, (0, 2, 3)),
-                                              (o.NONCONVEX_HEXAGON, 0.8, (0, 2, 3, 4))])
+@pytest.mark.parametrize(
+    "verts, mu, edges",
+    [
+        (o.PAPER_VERTICES, 0.5, (1, 3)),
+        (o.PAPER_VERTICES, 0.5, (0, 1, 3)),
+        (o.CONVEX_PENTAGON, 0.3, (0, 2, 3)),
+        (o.NONCONVEX_HEXAGON, 0.8, (0, 2, 3, 4)),
+    ],
+)
 def test_monte_carlo_volume_agrees_with_exact(verts, mu, edges):
     est, se = o.monte_carlo_volume(verts, edges, mu, 3000, np.random.default_rng(21))
     exact = o.exact_volume_reference(verts, edges, mu)
@@ -371,10 +405,12 @@ def test_clockwise_reversal_invariance():
     Lnew = lengths(W, new_edges)
     P = box_samples(Lnew, 200, seed=9)
     Pold = Lnew - P
-    np.testing.assert_array_equal(o.direct_graspable_batch(W, new_edges, P, MU),
-                                  o.direct_graspable_batch(V, old_edges, Pold, MU))
+    np.testing.assert_array_equal(
+        o.direct_graspable_batch(W, new_edges, P, MU), o.direct_graspable_batch(V, old_edges, Pold, MU)
+    )
     assert o.exact_volume_reference(W, new_edges, MU) == pytest.approx(
-        o.exact_volume_reference(V, (0, 2, 3), MU), rel=1e-9)
+        o.exact_volume_reference(V, (0, 2, 3), MU), rel=1e-9
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -395,8 +431,7 @@ def test_polytope_vertices_basic_cases():
     # segment (lower-dimensional: l0 + l1 = 6 in [0,11] x [0,6])
     Ab2, bb2 = o.box_halfspaces([11.0, 6.0])
     A = np.vstack([Ab2, [[1, 1], [-1, -1]]])
-    assert _set_equal_rows(o.polytope_vertices_reference(A, np.concatenate([bb2, [6, -6]])),
-                           [[0, 6], [6, 0]])
+    assert _set_equal_rows(o.polytope_vertices_reference(A, np.concatenate([bb2, [6, -6]])), [[0, 6], [6, 0]])
     # a single point and an empty set
     A = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], float)
     assert _set_equal_rows(o.polytope_vertices_reference(A, [1, -1, 2, -2]), [[1, 2]])
@@ -415,6 +450,7 @@ def _paper_piece(q_ge, r_le):
 
     def col(target):
         return int(np.argmin(np.max(np.abs(H - np.asarray(target, float)[:, None]), axis=0)))
+
     q, r = col(q_ge), col(r_le)
     return np.vstack([Ab, -A[:, q], A[:, r]]), np.concatenate([bb, [b[q], -b[r]]])
 
@@ -424,15 +460,23 @@ H3, H4 = (0, 0.8, 0, 0.6, 1, 0), (0.8, 0, 0, 1, 0.6, 0)
 
 
 def test_paper_pieces_eq_40_to_43():
-    assert o.polytope_vertices_reference(*_paper_piece(H1, H2)).shape[0] == 0        # (40)
-    v12 = o.polytope_vertices_reference(*_paper_piece(H2, H1))                       # (41)
+    assert o.polytope_vertices_reference(*_paper_piece(H1, H2)).shape[0] == 0  # (40)
+    v12 = o.polytope_vertices_reference(*_paper_piece(H2, H1))  # (41)
     pent = [(3.5, 0), (8.5, 0), (2.5, 6), (0, 6), (0, 3.5)]
-    assert _set_equal_rows(v12, [(l1, a, c) for l1 in (0, 5) for a, c in pent])      # 10 vertices
-    v34a = o.polytope_vertices_reference(*_paper_piece(H3, H4))                      # (42)
+    assert _set_equal_rows(v12, [(l1, a, c) for l1 in (0, 5) for a, c in pent])  # 10 vertices
+    v34a = o.polytope_vertices_reference(*_paper_piece(H3, H4))  # (42)
     assert _set_equal_rows(v34a, [(0, 2.5, 6), (5, 0, 3.5), (3.125, 0, 6), (1.875, 0, 6)])
-    v34b = o.polytope_vertices_reference(*_paper_piece(H4, H3))                      # (43)
-    exact = [(0, 2.5, 6), (5, 0, 3.5), (1.125, 11, 0), (0, 6.1, 0),
-             (5, 2.1, 0), (5, 35 / 6, 0), (0, 11, 0.9), (0, 11, 0)]
+    v34b = o.polytope_vertices_reference(*_paper_piece(H4, H3))  # (43)
+    exact = [
+        (0, 2.5, 6),
+        (5, 0, 3.5),
+        (1.125, 11, 0),
+        (0, 6.1, 0),
+        (5, 2.1, 0),
+        (5, 35 / 6, 0),
+        (0, 11, 0.9),
+        (0, 11, 0),
+    ]
     assert _set_equal_rows(v34b, exact)
     # l_a (45) is the mean of these 8 vertices (paper prints 6.191; exact 6.19167)
     np.testing.assert_allclose(v34b.mean(axis=0), [2.015625, 49.5333333333 / 8, 1.3], rtol=1e-9)
@@ -445,9 +489,16 @@ def test_paper_pieces_eq_40_to_43():
 def test_force_cone_paper_eq_46():
     la = (2.016, 6.191, 1.300)
     F = o.reference_force_cone(V, (0, 1, 3), la, MU)
-    printed = np.array([[0.967, 0.290, 3.272, 0.000], [0.232, -0.145, 1.636, 0.000],
-                        [-0.425, -0.629, -0.780, -0.334], [0.851, 1.257, 3.349, 1.120],
-                        [-0.541, 0.338, -2.492, 0.334], [-1.083, -1.112, -4.985, -1.120]])
+    printed = np.array(
+        [
+            [0.967, 0.290, 3.272, 0.000],
+            [0.232, -0.145, 1.636, 0.000],
+            [-0.425, -0.629, -0.780, -0.334],
+            [0.851, 1.257, 3.349, 1.120],
+            [-0.541, 0.338, -2.492, 0.334],
+            [-1.083, -1.112, -4.985, -1.120],
+        ]
+    )
     assert F.shape == (6, 4)
     assert _as_column_set_equal(F, printed / np.abs(printed).max(axis=0), 2e-3)
     r = o.contact_points(V, (0, 1, 3), la)
@@ -459,7 +510,7 @@ def test_force_cone_paper_eq_46():
 
 
 def test_force_cone_two_finger_vertical_line():
-    F = o.reference_force_cone(V, (1, 3), (3.0, 3.0), MU)   # contacts (5,2) and (5,7)
+    F = o.reference_force_cone(V, (1, 3), (3.0, 3.0), MU)  # contacts (5,2) and (5,7)
     np.testing.assert_allclose(F, [[0], [1], [0], [-1]], atol=1e-12)
     assert o.in_cone(F, np.array([0, 2.0, 0, -2.0]))
     assert not o.in_cone(F, np.array([0.1, 2.0, -0.1, -2.0]))
@@ -485,27 +536,31 @@ def test_min_norm_closed_forms():
 def _min_norm_via_k(verts, edges, l, mu, wrench, min_normal):
     """Same QP in the e1/e2 parametrisation (different model of the cone)."""
     import cvxpy as cp
+
     n = len(edges)
     _, _, _, dirs, nn = o.contact_setup(verts, edges, mu)
     G = o._scaled_wrench_matrices(verts, edges, np.asarray(l, float)[None, :], mu)[0]
     G[2] *= o.object_scale(verts)
     E2 = np.zeros((2 * n, 2 * n))
     for i in range(n):
-        E2[2 * i:2 * i + 2, 2 * i:2 * i + 2] = dirs[i].T
+        E2[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = dirs[i].T
     k = cp.Variable(2 * n, nonneg=True)
     f = E2 @ k
     cons = [G @ k + np.asarray(wrench, float) == 0]
-    cons += [nn[i] @ f[2 * i:2 * i + 2] >= min_normal for i in range(n)]
+    cons += [nn[i] @ f[2 * i : 2 * i + 2] >= min_normal for i in range(n)]
     prob = cp.Problem(cp.Minimize(cp.sum_squares(f)), cons)
     prob.solve(solver=cp.CLARABEL)
     return prob.value
 
 
-@pytest.mark.parametrize("verts, mu, edges, l", [
-    (o.PAPER_VERTICES, 0.5, (0, 1, 3), (2.015625, 6.191666666666667, 1.3)),
-    (o.PAPER_VERTICES, 0.5, (1, 3), (2.0, 4.0)),
-    (o.CONVEX_PENTAGON, 0.3, (0, 2, 3), None),
-])
+@pytest.mark.parametrize(
+    "verts, mu, edges, l",
+    [
+        (o.PAPER_VERTICES, 0.5, (0, 1, 3), (2.015625, 6.191666666666667, 1.3)),
+        (o.PAPER_VERTICES, 0.5, (1, 3), (2.0, 4.0)),
+        (o.CONVEX_PENTAGON, 0.3, (0, 2, 3), None),
+    ],
+)
 def test_min_norm_two_formulations_agree(verts, mu, edges, l):
     if l is None:
         L = lengths(verts, edges)

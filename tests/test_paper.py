@@ -28,20 +28,28 @@ def unit_columns(matrix):
 
 # ------------------------------------------------------------------------------ geometry
 def test_edges_match_section_6(paper):
-    np.testing.assert_allclose(paper.edge_directions, [[0, -1], [1, 0], [-1 / np.sqrt(2), 1 / np.sqrt(2)], [-1, 0]], atol=1e-15)
+    np.testing.assert_allclose(
+        paper.edge_directions, [[0, -1], [1, 0], [-1 / np.sqrt(2), 1 / np.sqrt(2)], [-1, 0]], atol=1e-15
+    )
     np.testing.assert_allclose(paper.edge_lengths, [5, 11, 5 * np.sqrt(2), 6])
     # Printed: L3 = 7.071; t3 = (-0.707, 0.707).
     assert round(paper.edge_lengths[2], 3) == 7.071
-    np.testing.assert_allclose(paper.inward_normals, [[1, 0], [0, 1], [-1 / np.sqrt(2), -1 / np.sqrt(2)], [0, -1]], atol=1e-15)
+    np.testing.assert_allclose(
+        paper.inward_normals, [[1, 0], [0, 1], [-1 / np.sqrt(2), -1 / np.sqrt(2)], [0, -1]], atol=1e-15
+    )
 
 
 def test_friction_edges_match_section_6(paper):
     """e_i1 = normalize(n_i + mu t_i), e_i2 = normalize(n_i - mu t_i) reproduces every printed e."""
     printed = {
-        (0, 0): (0.894, -0.447), (0, 1): (0.894, 0.447),
-        (1, 0): (0.447, 0.894), (1, 1): (-0.447, 0.894),
-        (2, 0): (-0.949, -0.316), (2, 1): (-0.316, -0.949),
-        (3, 0): (-0.447, -0.894), (3, 1): (0.447, -0.894),
+        (0, 0): (0.894, -0.447),
+        (0, 1): (0.894, 0.447),
+        (1, 0): (0.447, 0.894),
+        (1, 1): (-0.447, 0.894),
+        (2, 0): (-0.949, -0.316),
+        (2, 1): (-0.316, -0.949),
+        (3, 0): (-0.447, -0.894),
+        (3, 1): (0.447, -0.894),
     }
     cones = paper.friction_edges(MU)
     for (i, c), value in printed.items():
@@ -101,22 +109,26 @@ def test_span_vectors_eq_29_up_to_the_papers_scaling(paper):
     """Eq. 29's 4th column (1.333, 0, 0, 1.667, 1, 0) has largest entry 1.667; the same ray
     scaled to a largest entry of 1 is (0.8, 0, 0, 1, 0.6, 0). Exactly: 0.8 e11 + e22 + 0.6 e41 = 0."""
     H = gr.analyze(paper, 3, MU).candidate((0, 1, 3)).span_vectors
-    printed = np.array([
-        [0.000, 0.000, 0.000, 1.333],
-        [0.000, 0.000, 0.800, 0.000],
-        [0.000, 1.000, 0.000, 0.000],
-        [1.000, 0.000, 0.600, 1.667],
-        [0.000, 1.000, 1.000, 1.000],
-        [1.000, 0.000, 0.000, 0.000],
-    ])
-    exact = np.array([
-        [0, 0, 0, 0.8],
-        [0, 0, 0.8, 0],
-        [0, 1, 0, 0],
-        [1, 0, 0.6, 1],
-        [0, 1, 1, 0.6],
-        [1, 0, 0, 0],
-    ])
+    printed = np.array(
+        [
+            [0.000, 0.000, 0.000, 1.333],
+            [0.000, 0.000, 0.800, 0.000],
+            [0.000, 1.000, 0.000, 0.000],
+            [1.000, 0.000, 0.600, 1.667],
+            [0.000, 1.000, 1.000, 1.000],
+            [1.000, 0.000, 0.000, 0.000],
+        ]
+    )
+    exact = np.array(
+        [
+            [0, 0, 0, 0.8],
+            [0, 0, 0.8, 0],
+            [0, 1, 0, 0],
+            [1, 0, 0.6, 1],
+            [0, 1, 1, 0.6],
+            [1, 0, 0, 0],
+        ]
+    )
     np.testing.assert_allclose(H, exact, atol=1e-12)
     np.testing.assert_allclose(printed / printed.max(axis=0), exact, atol=1e-3)
     assert printed[:, 3].max() == pytest.approx(1.667)  # the paper does not scale to max 1
@@ -207,14 +219,16 @@ def test_v12_2_has_ten_vertices_eq_41(paper):
     _, pieces = pieces_by_label(paper)
     pentagon = [(8.5, 0.0), (2.5, 6.0), (0.0, 6.0), (0.0, 3.5), (3.5, 0.0)]
     expected = [(l1, l2, l4) for l1 in (0.0, 5.0) for l2, l4 in pentagon]
-    garbled = np.array([
-        [0.000, 5.000, 0.000, 5.000, 0.000],
-        [3.500, 3.500, 0.000, 0.000, 8.500],
-        [0.000, 0.000, 3.500, 3.500, 0.000],
-        [5.000, 0.000, 5.000, 0.000, 5.000],
-        [8.500, 2.500, 2.500, 0.000, 0.000],
-        [0.000, 6.000, 6.000, 6.000, 6.000],
-    ])
+    garbled = np.array(
+        [
+            [0.000, 5.000, 0.000, 5.000, 0.000],
+            [3.500, 3.500, 0.000, 0.000, 8.500],
+            [0.000, 0.000, 3.500, 3.500, 0.000],
+            [5.000, 0.000, 5.000, 0.000, 5.000],
+            [8.500, 2.500, 2.500, 0.000, 0.000],
+            [0.000, 6.000, 6.000, 6.000, 6.000],
+        ]
+    )
     degarbled = np.vstack([np.concatenate([garbled[k], garbled[k + 3]]) for k in range(3)])
     assert columns_as_set(degarbled, 6) == columns_as_set(np.array(expected).T, 6)
     assert columns_as_set(pieces["V_12^2"].vertices.T, 9) == columns_as_set(np.array(expected).T, 9)
@@ -232,23 +246,33 @@ def test_v34_1_eq_42(paper):
 
 # The 8 vertices of V_34^2 in exact form; the paper prints 6.098 and 2.099 for 6.1 and 2.1 because
 # of the constant 9.091 in eq. 39 (true: 9.0933): g4 = 0 at l1 = l4 = 0 gives l2 = 12.2 / 2.
-V34_2 = np.array([
-    [0.0, 2.5, 6.0], [5.0, 0.0, 3.5], [1.125, 11.0, 0.0], [0.0, 6.1, 0.0],
-    [5.0, 2.1, 0.0], [5.0, 7.0 / 1.2, 0.0], [0.0, 11.0, 0.9], [0.0, 11.0, 0.0],
-])
+V34_2 = np.array(
+    [
+        [0.0, 2.5, 6.0],
+        [5.0, 0.0, 3.5],
+        [1.125, 11.0, 0.0],
+        [0.0, 6.1, 0.0],
+        [5.0, 2.1, 0.0],
+        [5.0, 7.0 / 1.2, 0.0],
+        [0.0, 11.0, 0.9],
+        [0.0, 11.0, 0.0],
+    ]
+)
 
 
 def test_v34_2_eq_43_degarbled(paper):
     """Eq. 43's 6 x 4 matrix is two 3 x 4 blocks (rows 1-3, rows 4-6) side by side: 8 vertices."""
     _, pieces = pieces_by_label(paper)
-    garbled = np.array([
-        [0.000, 5.000, 1.125, 0.000],
-        [2.500, 0.000, 11.000, 6.098],
-        [6.000, 3.500, 0.000, 0.000],
-        [5.000, 5.000, 0.000, 0.000],
-        [2.099, 5.833, 11.000, 11.000],
-        [0.000, 0.000, 0.900, 0.000],
-    ])
+    garbled = np.array(
+        [
+            [0.000, 5.000, 1.125, 0.000],
+            [2.500, 0.000, 11.000, 6.098],
+            [6.000, 3.500, 0.000, 0.000],
+            [5.000, 5.000, 0.000, 0.000],
+            [2.099, 5.833, 11.000, 11.000],
+            [0.000, 0.000, 0.900, 0.000],
+        ]
+    )
     degarbled = np.hstack([garbled[:3], garbled[3:]])
     assert columns_as_set(degarbled, 1) == columns_as_set(V34_2.T, 1)
     assert np.abs(np.sort(degarbled.ravel()) - np.sort(V34_2.T.ravel())).max() == pytest.approx(0.002, abs=1e-9)
@@ -275,14 +299,16 @@ def test_force_cone_eq_46(paper):
     origin) and compared with ours as a direction.
     """
     l_a = V34_2.mean(axis=0)
-    printed = np.array([
-        [0.967, 0.290, 3.272, 0.000],
-        [0.232, -0.145, 1.636, 0.000],
-        [-0.425, -0.629, -0.780, -0.334],
-        [0.851, 1.257, 3.349, 1.120],
-        [-0.541, 0.338, -2.492, 0.334],
-        [-1.083, -1.112, -4.985, -1.120],
-    ])
+    printed = np.array(
+        [
+            [0.967, 0.290, 3.272, 0.000],
+            [0.232, -0.145, 1.636, 0.000],
+            [-0.425, -0.629, -0.780, -0.334],
+            [0.851, 1.257, 3.349, 1.120],
+            [-0.541, 0.338, -2.492, 0.334],
+            [-1.083, -1.112, -4.985, -1.120],
+        ]
+    )
     points = paper.contact_points((0, 1, 3), l_a)
     for column in printed.T:
         forces = column.reshape(3, 2)

@@ -153,8 +153,8 @@ def test_piece_vertices_are_basic_feasible_points(paper):
         for piece in region.pieces:
             slack = piece.b - piece.vertices @ piece.A.T
             assert slack.min() >= -1e-9
-            for k, vertex in enumerate(piece.vertices):
-                active = piece.A[np.abs(slack[k]) <= 1e-9]
+            for vertex_slack in slack:
+                active = piece.A[np.abs(vertex_slack) <= 1e-9]
                 assert np.linalg.matrix_rank(active, tol=1e-9) == 3  # n independent active facets
             assert region.contains(piece.vertices).all()
             np.testing.assert_allclose(np.linalg.norm(piece.A, axis=1), 1.0)
@@ -169,7 +169,9 @@ def test_pieces_are_irredundant(paper):
     for piece in region.pieces:
         for i in range(len(piece.b)):
             others = np.delete(np.arange(len(piece.b)), i)
-            result = linprog(-piece.A[i], A_ub=piece.A[others], b_ub=piece.b[others], bounds=(None, None), method="highs")
+            result = linprog(
+                -piece.A[i], A_ub=piece.A[others], b_ub=piece.b[others], bounds=(None, None), method="highs"
+            )
             assert result.status in (0, 3)
             if result.status == 0:
                 assert -result.fun > piece.b[i] + 1e-9

@@ -56,14 +56,16 @@ def compare_with_reference(solver, vertices, mu, expected):
     assert gr.screen(polygon, 2, mu, solver=solver) == gr.screen(polygon, 2, mu)
     analysis = gr.analyze(polygon, 3, mu, solver=solver)
     assert [c.edges for c in analysis.candidates] == [c.edges for c in expected.candidates]
-    for candidate, base in list(zip(analysis.candidates, expected.candidates))[:2]:
+    for candidate, base in list(zip(analysis.candidates, expected.candidates, strict=False))[:2]:
         region, base_region = candidate.region, base.region
         points = rng.uniform(0, region.lengths, size=(500, 3))
         np.testing.assert_array_equal(region.contains(points), base_region.contains(points))
         assert region.volume == pytest.approx(base_region.volume, rel=1e-9, abs=1e-12)
         assert [p.label for p in region.pieces] == [p.label for p in base_region.pieces]
-        for piece, base_piece in zip(region.pieces, base_region.pieces):
-            assert sorted(map(tuple, np.round(piece.vertices, 6))) == sorted(map(tuple, np.round(base_piece.vertices, 6)))
+        for piece, base_piece in zip(region.pieces, base_region.pieces, strict=False):
+            assert sorted(map(tuple, np.round(piece.vertices, 6))) == sorted(
+                map(tuple, np.round(base_piece.vertices, 6))
+            )
 
 
 def test_unknown_and_misspelt_solvers_are_refused(paper):

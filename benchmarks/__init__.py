@@ -1,0 +1,1 @@
+"""Benchmarks for graspregion: ratios against baselines measured in the same run, medians."""
