@@ -98,7 +98,8 @@ def paper_demo() -> str:
         say(f"  edges {candidate.edges} (paper {_paper_edges(candidate.edges)}, eq. {equations}):")
         for j in range(region.A.shape[1]):
             say(f"    p{j + 1}: {_hyperplane_text(region.A[:, j], region.b[j], candidate.edges)}")
-    say("  The paper's eq. 39 (1.192 l1 + 1.491 l2 + 0.894 l4 = 9.091) is p4 scaled by 1.667.")
+    say("  The paper's eq. 39 (1.192 l1 + 1.491 l2 + 0.894 l4 = 9.091) is p4 scaled by 5/3, but its constant")
+    say("  should be 5/3 x 5.456 = 9.093; that slip is why eq. 43 prints 6.098 and 2.099 for 6.1 and 2.1.")
     say("")
 
     say("Region of edges 1,3 (paper 2-4, eq. 35): vertices (l2, l4):")
@@ -127,6 +128,7 @@ def paper_demo() -> str:
     l_b = np.array([1.0, 8.0, 5.0])
     l_a_text = ", ".join(f"{v:.3f}" for v in l_a)
     say(f"l_a = mean of the vertices of V_34^2 (eq. 45) = ({l_a_text}): graspable = {region.contains(l_a)}")
+    say("  (the paper prints l2 = 6.191, averaging its rounded 6.098 and 2.099)")
     say(f"l_b = (1, 8, 5) (eq. 47): graspable = {region.contains(l_b)}")
     say("")
     cone = force_cone(polygon, three.edges, l_a, mu)

@@ -197,3 +197,44 @@ def test_analysis_lookup_and_ordering(paper):
         analysis.candidate((0, 1))
     combos = {c.edges for c in analysis.candidates} | set(analysis.rejected)
     assert combos == set(itertools.combinations(range(4), 2))
+
+
+def test_failure_lemma_against_the_direct_lp(rng):
+    """A placement l in the box fails exactly when every g_j(l) > 0 or every g_j(l) < 0.
+
+    Proof: l is graspable iff some k >= 0, k != 0 balances forces and moment. Forces balance iff
+    k = H alpha with alpha >= 0 (the span vectors generate the cone, eq. 7), and k != 0 iff
+    alpha != 0. The moment of H alpha at l is sum_j alpha_j g_j(l) (eq. 13). A non-negative,
+    non-zero alpha makes that sum zero iff the g_j(l) are not all of one strict sign: if some
+    g_q >= 0 >= g_r, take alpha = -g_r e_q + g_q e_r (or e_q alone when g_q = 0); if all are
+    strictly positive (negative), every such sum is too. So the failing set is the union of the
+    two open convex polytopes {all g_j > 0} and {all g_j < 0} (within the box).
+
+    Checked here against the direct contact-force LP (tests/oracles.py), with the package's
+    hyperplanes only, including points pushed just off each hyperplane.
+    """
+    import oracles
+
+    polygon_vertices = random_star_polygon(rng, 7, radius=2.0)
+    polygon = gr.Polygon(polygon_vertices)
+    checked = 0
+    for fingers in (2, 3, 4):
+        for candidate in gr.analyze(polygon, fingers, 0.5).candidates[:3]:
+            region = candidate.region
+            points = rng.uniform(0, region.lengths, size=(150, fingers))
+            # Points on each hyperplane, nudged to either side by 1e-4 of the object's size.
+            unit = region.A / np.linalg.norm(region.A, axis=0)
+            offsets = (points[:20] @ region.A + region.b) / np.linalg.norm(region.A, axis=0)
+            for j in range(region.A.shape[1]):
+                on = points[:20] - offsets[:, j : j + 1] * unit[:, j]
+                for side in (-1e-4, 1e-4):
+                    nudged = on + side * polygon.size * unit[:, j]
+                    points = np.vstack([points, nudged[np.all((nudged >= 0) & (nudged <= region.lengths), axis=1)]])
+            g = points @ region.A + region.b
+            fails = np.all(g > 0, axis=1) | np.all(g < 0, axis=1)
+            graspable = oracles.direct_graspable_batch(polygon_vertices, candidate.edges, points, 0.5)
+            distance = np.min(np.abs(g) / np.linalg.norm(region.A, axis=0), axis=1)
+            decided = distance > 1e-6 * polygon.size
+            np.testing.assert_array_equal(graspable[decided], ~fails[decided])
+            checked += int(decided.sum())
+    assert checked > 2000
