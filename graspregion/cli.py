@@ -10,7 +10,8 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
@@ -19,7 +20,7 @@ from . import __version__
 from ._table import format_matrix, format_table
 from .exceptions import GraspRegionError, InvalidInput, NotGraspable, SolverError
 from .forces import force_cone, min_norm_forces
-from .io import analysis_to_dict, check_writable, load_problem, write_json
+from .io import analysis_to_dict, check_writable, load_problem, write_figure, write_json
 from .polygon import Polygon
 from .region import analyze
 
@@ -35,7 +36,7 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(f"{message} (see {self.prog} --help)")
 
 
-def _number_list(kind: type, what: str):  # type: ignore[no-untyped-def]
+def _number_list(kind: type, what: str) -> Callable[[str], list[Any]]:
     def parse(text: str) -> list[Any]:
         parts = [p.strip() for p in text.split(",")]
         try:
@@ -73,6 +74,9 @@ def _build_parser() -> argparse.ArgumentParser:
     analyze_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
     analyze_cmd.add_argument("--solver", help="cvxpy LP solver (default clarabel)")
     analyze_cmd.add_argument("--json", metavar="PATH", help="write the full result as JSON to PATH, or - for stdout")
+    analyze_cmd.add_argument(
+        "--plot", metavar="OUT", help="write a figure of the object and each region (png, pdf, svg)"
+    )
     analyze_cmd.set_defaults(run=_analyze)
 
     check_cmd = commands.add_parser("check", help="check one placement and print its forces")
@@ -90,9 +94,13 @@ def _build_parser() -> argparse.ArgumentParser:
         "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
     )
     check_cmd.add_argument("--solver", help="qpsolvers backend for the forces (default clarabel)")
+    check_cmd.add_argument("--plot", metavar="OUT", help="write a figure of the grasp (png, pdf, svg)")
     check_cmd.set_defaults(run=_check)
 
     demo_cmd = commands.add_parser("demo", help="reproduce the paper's Section 6 example")
+    demo_cmd.add_argument(
+        "--plot-dir", metavar="DIR", help="also write the paper's figures 4, 5, 6, 8, 9, 11 as PNG files"
+    )
     demo_cmd.set_defaults(run=_demo)
     return parser
 
@@ -109,9 +117,12 @@ def _load(path: str, mu_option: float | None) -> tuple[Polygon, float]:
 
 def _analyze(args: argparse.Namespace) -> int:
     polygon, mu = _load(args.file, args.mu)
-    if args.json and args.json != "-":
-        check_writable(args.json)
+    for path in (args.json, args.plot):
+        if path and path != "-":
+            check_writable(path)
     analysis = analyze(polygon, args.fingers, mu, solver=args.solver)
+    if args.plot:
+        _write_plot(args.plot, lambda plot: plot.plot_analysis(analysis)["figure"])
     data = analysis_to_dict(analysis, solver=args.solver or "clarabel") if args.json else None
     if args.json == "-":
         json.dump(data, sys.stdout, indent=2, allow_nan=False)
@@ -141,7 +152,25 @@ def _analyze(args: argparse.Namespace) -> int:
     if args.json:
         write_json(data, args.json)
         print(f"wrote {args.json}")
+    if args.plot:
+        print(f"wrote {args.plot}")
     return 0
+
+
+def _write_plot(path: str, draw: Callable[[Any], Any]) -> None:
+    """Draw a figure headless with ``draw(graspregion.plot)`` and write it atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import plot
+
+    figure = draw(plot)
+    try:
+        write_figure(figure, path)
+    finally:
+        plt.close(figure)
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -149,6 +178,8 @@ def _check(args: argparse.Namespace) -> int:
     edges, placement = tuple(args.edges), np.array(args.at, dtype=float)
     if len(args.wrench) != 3:
         raise InvalidInput(f"--wrench needs three numbers fx,fy,tau, got {len(args.wrench)}")
+    if args.plot:
+        check_writable(args.plot)
     cone = force_cone(polygon, edges, placement, mu)
     n = len(edges)
     points = polygon.contact_points(edges, placement)
@@ -173,7 +204,25 @@ def _check(args: argparse.Namespace) -> int:
         )
     except NotGraspable:
         print(f"minimum-norm forces: none satisfy normal force >= {args.min_normal:g} with wrench ({wrench})")
-        return 0
+        forces = None
+    if forces is not None:
+        _print_forces(polygon, edges, forces, args.min_normal, wrench)
+    if args.plot:
+        _write_plot(args.plot, lambda plot: _grasp_figure(plot, polygon, edges, placement, mu, args))
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _grasp_figure(plot: Any, polygon: Polygon, edges: tuple[int, ...], placement: Any, mu: float, args: Any) -> Any:
+    import matplotlib.pyplot as plt
+
+    figure, ax = plt.subplots(figsize=(7, 5.5), layout="constrained")
+    plot.plot_grasp(polygon, edges, placement, mu, ax, wrench=args.wrench, min_normal=args.min_normal)
+    return figure
+
+
+def _print_forces(polygon: Polygon, edges: tuple[int, ...], forces: Any, min_normal: float, wrench: str) -> None:
+    n = len(edges)
     normals = polygon.inward_normals[list(edges)]
     tangents = polygon.edge_directions[list(edges)]
     rows = [
@@ -188,17 +237,34 @@ def _check(args: argparse.Namespace) -> int:
         )
         for i in range(n)
     ]
-    print(f"minimum-norm forces (normal force >= {args.min_normal:g}, wrench ({wrench})):")
+    print(f"minimum-norm forces (normal force >= {min_normal:g}, wrench ({wrench})):")
     print(format_table(["finger", "edge", "fx", "fy", "|f|", "normal", "tangential"], rows))
     print(f"  sum of |f|^2 = {float(np.sum(forces**2)):.6g}")
-    return 0
 
 
 def _demo(args: argparse.Namespace) -> int:
     from .demo import paper_demo
 
+    if args.plot_dir:
+        _check_directory(args.plot_dir)
     print(paper_demo())
+    if args.plot_dir:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .demo import write_paper_figures
+
+        for path in write_paper_figures(args.plot_dir):
+            print(f"wrote {path}")
     return 0
+
+
+def _check_directory(path: str) -> None:
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise InvalidInput(f"--plot-dir {path} exists and is not a directory")
+    if not target.exists() and not target.parent.is_dir():
+        raise InvalidInput(f"--plot-dir {path}: its parent directory does not exist")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -6,6 +6,9 @@ verified ones, the text says so (see also the README's "Where the paper differs"
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -15,7 +18,7 @@ from .paper import PAPER_MU, paper_polygon
 from .region import analyze
 from .screening import equilibrium_margin, friction_matrix
 
-__all__ = ["paper_demo"]
+__all__ = ["PAPER_FIGURES", "paper_demo", "write_paper_figures"]
 
 
 def _paper_edges(edges: tuple[int, ...]) -> str:
@@ -143,3 +146,106 @@ def paper_demo() -> str:
 
 def _vec(v: NDArray[np.float64]) -> str:
     return "(" + ", ".join(fixed_point(float(x), 3) for x in v) + ")"
+
+
+#: The paper's figures that ``graspregion demo --plot-dir`` writes, by file name.
+PAPER_FIGURES = (
+    "fig4_object.png",
+    "fig5_region_2_fingers.png",
+    "fig6_on_object.png",
+    "fig8_region_3_fingers.png",
+    "fig9_grasp_la.png",
+    "fig11_grasp_lb.png",
+)
+
+
+def write_paper_figures(directory: str | Path) -> list[Path]:
+    """Write the paper's Fig. 4, 5, 6, 8, 9 and 11, recomputed, as PNG files in ``directory``.
+
+    Returns
+    -------
+    The paths written, in the order of :data:`PAPER_FIGURES`.
+    """
+    import matplotlib.pyplot as plt
+
+    from . import plot
+    from .io import write_figure
+
+    folder = Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    polygon = paper_polygon()
+    mu = PAPER_MU
+    two = analyze(polygon, 2, mu).candidate((1, 3))
+    three = analyze(polygon, 3, mu).candidate((0, 1, 3))
+    pieces = {piece.label: piece for piece in three.region.pieces}
+    l_a = pieces["V_34^2"].vertices.mean(axis=0)
+    l_b = np.array([1.0, 8.0, 5.0])
+    paper_labels = [f"{i} (paper {i + 1})" for i in range(polygon.num_edges)]
+
+    def single(draw, name: str, title: str, size: tuple[float, float] = (6.4, 4.8)) -> Path:
+        figure, ax = plt.subplots(figsize=size, layout="constrained")
+        draw(ax)
+        ax.set_title(title, fontsize=10)
+        path = folder / name
+        write_figure(figure, path)
+        plt.close(figure)
+        return path
+
+    paths = [
+        single(
+            lambda ax: plot.plot_polygon(polygon, ax, mu=mu, edge_labels=paper_labels),
+            PAPER_FIGURES[0],
+            "Fig. 4: the object, inward normals and friction cones ($\\mu$ = 0.5)",
+        ),
+        single(
+            lambda ax: plot.plot_region(two.region, ax),
+            PAPER_FIGURES[1],
+            "Fig. 5: graspable positions of 2 fingers on edges 1, 3 (paper 2-4)",
+        ),
+        single(
+            lambda ax: plot.plot_on_object(polygon, two, ax),
+            PAPER_FIGURES[2],
+            "Fig. 6: graspable stretches on edges 1, 3 (paper 2-4), with pairs",
+        ),
+    ]
+
+    region = three.region
+    count = len(region.pieces) + 1
+    columns = 4
+    rows = -(-count // columns)
+    figure = plt.figure(figsize=(4.2 * columns, 4.0 * rows), layout="constrained")
+    ax = figure.add_subplot(rows, columns, 1, projection="3d")
+    plot.plot_region(region, ax)
+    ax.set_title(f"union $V_l$: volume {region.volume:.4g}", fontsize=9)
+    _drop_legend(ax)
+    for k, piece in enumerate(region.pieces, start=2):
+        ax = figure.add_subplot(rows, columns, k, projection="3d")
+        plot.plot_region(region, ax, pieces=[k - 2])
+        ax.set_title(f"{piece.tex_label}: {piece.dim}-D, volume {piece.volume:.3g}", fontsize=9)
+        _drop_legend(ax)
+    figure.suptitle("Fig. 8: graspable positions of 3 fingers on edges 0, 1, 3 (paper 1-2-4), and each piece")
+    paths.append(folder / PAPER_FIGURES[3])
+    write_figure(figure, paths[-1])
+    plt.close(figure)
+
+    paths.append(
+        single(
+            lambda ax: plot.plot_grasp(polygon, three.edges, l_a, mu, ax),
+            PAPER_FIGURES[4],
+            "Fig. 9-10: placement $l_a$ (eq. 45) and its minimum-norm finger forces",
+        )
+    )
+    paths.append(
+        single(
+            lambda ax: plot.plot_grasp(polygon, three.edges, l_b, mu, ax),
+            PAPER_FIGURES[5],
+            "Fig. 11: placement $l_b$ (eq. 47) is not graspable",
+        )
+    )
+    return paths
+
+
+def _drop_legend(ax: Any) -> None:
+    legend = ax.get_legend()
+    if legend is not None:
+        legend.remove()

@@ -7,6 +7,7 @@ renamed, so an interrupted run never leaves a partial file.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -20,7 +21,15 @@ import numpy as np
 from .exceptions import InvalidInput
 from .region import Analysis
 
-__all__ = ["Problem", "analysis_to_dict", "check_writable", "load_problem", "write_json"]
+__all__ = [
+    "Problem",
+    "analysis_to_dict",
+    "check_writable",
+    "load_problem",
+    "write_atomically",
+    "write_figure",
+    "write_json",
+]
 
 _ALLOWED_KEYS = ("vertices", "mu", "name")
 _MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -202,13 +211,30 @@ def check_writable(path: str | os.PathLike[str]) -> Path:
 
 def write_json(data: Any, path: str | os.PathLike[str]) -> None:
     """Write JSON to ``path`` atomically (temporary file in the same directory, then rename)."""
+    text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+    write_atomically(path, text.encode("utf-8"))
+
+
+def write_figure(figure: Any, path: str | os.PathLike[str], *, dpi: int = 120) -> None:
+    """Save a matplotlib figure to ``path`` atomically; the format follows the file's extension."""
+    target = Path(path)
+    fmt = target.suffix.lstrip(".").lower() or "png"
+    buffer = io.BytesIO()
+    try:
+        figure.savefig(buffer, format=fmt, dpi=dpi)
+    except ValueError as exn:
+        raise InvalidInput(f"cannot write {target}: {exn}") from None
+    write_atomically(target, buffer.getvalue())
+
+
+def write_atomically(path: str | os.PathLike[str], content: bytes) -> None:
+    """Write ``content`` to a temporary file beside ``path``, then rename it over ``path``."""
     target = Path(path)
     directory = check_writable(target)
     handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
     try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            json.dump(data, stream, indent=2, allow_nan=False)
-            stream.write("\n")
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(content)
         os.replace(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)

@@ -52,6 +52,11 @@ class Piece(Polytope):
         """The paper's name for the piece, 1-based: ``V_12^2`` is ``q=0, r=1, side=2``."""
         return f"V_{self.q + 1}{self.r + 1}^{self.side}" if self.side else f"V_{self.q + 1}"
 
+    @property
+    def tex_label(self) -> str:
+        """:attr:`label` as matplotlib mathtext, e.g. ``$V_{12}^{2}$``."""
+        return f"$V_{{{self.q + 1}{self.r + 1}}}^{{{self.side}}}$" if self.side else f"$V_{{{self.q + 1}}}$"
+
 
 class Region:
     """The graspable finger positions ``V_l`` of one edge combination (eq. 24).
@@ -66,6 +71,8 @@ class Region:
         Length scale for tolerances (the object's :attr:`Polygon.size`).
     solver
         cvxpy LP solver for the pieces and the failing polytopes.
+    edges
+        The edges the fingers are on, for labels (optional).
 
     Notes
     -----
@@ -81,7 +88,9 @@ class Region:
         *,
         scale: float,
         solver: str | None = None,
+        edges: tuple[int, ...] | None = None,
     ) -> None:
+        self._edges = edges
         self._A = _readonly(A)
         self._b = _readonly(b)
         self._lengths = _readonly(lengths)
@@ -101,6 +110,11 @@ class Region:
     def b(self) -> NDArray[np.float64]:
         """``(J,)`` hyperplane offsets (eq. 16)."""
         return self._b
+
+    @property
+    def edges(self) -> tuple[int, ...] | None:
+        """The edges of the combination, when known (for labels)."""
+        return self._edges
 
     @property
     def lengths(self) -> NDArray[np.float64]:
@@ -212,7 +226,7 @@ class Region:
                     Piece(
                         A=polytope.A,
                         b=polytope.b,
-                        vertices=polytope.vertices,
+                        vertices=self._snap_to_box(polytope.vertices),
                         interior_point=polytope.interior_point,
                         tol=polytope.tol,
                         q=q,
@@ -222,10 +236,40 @@ class Region:
                 )
         return pieces
 
+    def finger_intervals(self) -> list[list[tuple[float, float]]]:
+        """Where each finger can be in some graspable placement: the projection of ``V_l`` on each ``l_i``.
+
+        The projection of a convex piece on an axis is the interval between its extreme vertices;
+        the projection of the region is the union of those intervals, merged where they overlap.
+
+        Returns
+        -------
+        One list per finger of disjoint, increasing ``(low, high)`` intervals (empty when the region
+        is empty).
+        """
+        result: list[list[tuple[float, float]]] = []
+        for i in range(self.fingers):
+            spans = sorted((float(p.vertices[:, i].min()), float(p.vertices[:, i].max())) for p in self.pieces)
+            merged: list[tuple[float, float]] = []
+            for low, high in spans:
+                if merged and low <= merged[-1][1] + self._tol:
+                    merged[-1] = (merged[-1][0], max(merged[-1][1], high))
+                else:
+                    merged.append((low, high))
+            result.append(merged)
+        return result
+
     @property
     def is_empty(self) -> bool:
         """Whether no placement in the box balances the object."""
         return not self.pieces
+
+    def _snap_to_box(self, vertices: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Vertices within tolerance of a box face are put exactly on it (linear solves leave ~1e-14)."""
+        snapped = np.clip(vertices, 0.0, self._lengths)
+        snapped = np.where(snapped <= 10 * self._tol, 0.0, snapped)
+        snapped = np.where(snapped >= self._lengths - 10 * self._tol, self._lengths, snapped)
+        return _readonly(snapped)
 
     def _box(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         n = self.fingers
@@ -276,6 +320,7 @@ class Candidate:
             self.polygon.edge_lengths[list(self.edges)],
             scale=self.polygon.size,
             solver=self.solver,
+            edges=self.edges,
         )
 
 

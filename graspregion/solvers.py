@@ -17,6 +17,7 @@ import contextlib
 import os
 import time
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from functools import cache
 from typing import Any
@@ -207,7 +208,7 @@ def _silence_highs_banner() -> None:
 
 
 @contextlib.contextmanager
-def _stdout_fd_silenced():  # type: ignore[no-untyped-def]
+def _stdout_fd_silenced() -> Iterator[None]:
     saved = os.dup(1)
     null = os.open(os.devnull, os.O_WRONLY)
     try:

@@ -1,5 +1,8 @@
+import matplotlib
 import numpy as np
 import pytest
+
+matplotlib.use("Agg")  # headless: tests draw figures without a display
 
 import graspregion as gr
 
