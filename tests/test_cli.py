@@ -212,3 +212,14 @@ def test_json_to_missing_directory(tmp_path):
     assert_bad_input(
         run("analyze", PAPER_FILE, "--fingers", "2", "--json", tmp_path / "no" / "out.json"), "does not exist"
     )
+
+
+def test_output_files_get_ordinary_permissions(tmp_path):
+    import os
+    import stat
+
+    out = tmp_path / "result.json"
+    assert run("analyze", PAPER_FILE, "--fingers", "2", "--json", out).returncode == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask

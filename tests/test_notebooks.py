@@ -1,0 +1,59 @@
+"""The notebooks run top to bottom, headless, and their key printed results are right."""
+
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
+
+
+def run(path):
+    notebook = nbformat.read(path, as_version=4)
+    NotebookClient(
+        notebook, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
+    return "\n".join(
+        output.get("text", "")
+        for cell in notebook.cells
+        if cell.cell_type == "code"
+        for output in cell.get("outputs", [])
+        if output.get("output_type") == "stream"
+    )
+
+
+def test_there_are_three_notebooks():
+    assert [p.name for p in NOTEBOOKS] == [
+        "01_paper_walkthrough.ipynb",
+        "02_solvers.ipynb",
+        "03_minimum_norm_forces.ipynb",
+    ]
+
+
+def test_notebooks_are_stored_without_outputs():
+    for path in NOTEBOOKS:
+        notebook = nbformat.read(path, as_version=4)
+        assert all(
+            not cell.get("outputs") and cell.get("execution_count") is None
+            for cell in notebook.cells
+            if cell.cell_type == "code"
+        ), path.name
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_runs(path):
+    text = run(path)
+    if path.stem.startswith("01"):
+        assert "2 fingers: [(0, 2), (1, 2), (1, 3)]" in text
+        assert "V_12^2: 10 vertices; equal to de-garbled eq. 41: True" in text
+        assert "equal to de-garbled eq. 43 within 0.0025: True" in text
+        assert "printed column k is our column [3, 2, 1, 0]" in text
+    elif path.stem.startswith("02"):
+        assert "same answer: False" not in text
+        assert "identical vertices: False" not in text
+        assert "delta =   1e-06: margin 5.00e-07 -> rejected" in text
+    else:
+        assert "closed form sqrt(2 (1 + lean^2)) matches to" in text
+        mismatch = float(text.split("matches to")[1].split()[0])
+        assert mismatch < 1e-9
