@@ -115,8 +115,12 @@ def plot_polygon(
         if len(names) != polygon.num_edges:
             raise InvalidInput(f"edge_labels needs {polygon.num_edges} strings, got {len(names)}")
         for i, name in enumerate(names):
-            where = mid[i] - 0.09 * size * polygon.inward_normals[i]
-            labels.append(ax.text(where[0], where[1], name, ha="center", va="center", fontsize=11, zorder=4))
+            outward = -polygon.inward_normals[i]
+            where = mid[i] + 0.06 * size * outward
+            # Anchor the text on its side nearest the edge, so long labels grow away from it.
+            ha = "left" if outward[0] > 0.3 else "right" if outward[0] < -0.3 else "center"
+            va = "bottom" if outward[1] > 0.3 else "top" if outward[1] < -0.3 else "center"
+            labels.append(ax.text(where[0], where[1], name, ha=ha, va=va, fontsize=11, zorder=4))
     cones = []
     if mu is not None:
         edges = polygon.friction_edges(mu)
@@ -125,8 +129,8 @@ def plot_polygon(
                 _cone_patch(ax, mid[i], edges[i], 0.3 * size, OKABE_ITO[0], label="friction cone" if i == 0 else None)
             )
     ax.set_aspect("equal")
-    ax.autoscale_view()
-    _pad(ax, polygon.vertices, 0.18 * size)
+    longest = max((len(t.get_text()) for t in labels), default=0)
+    _pad(ax, polygon.vertices, 0.18 * size + 0.04 * size * max(0, longest - 2))
     ax.set_xlabel("x (length units)")
     ax.set_ylabel("y (length units)")
     title = f"Object: {polygon.num_edges} edges" + (f", $\\mu$ = {mu:g}" if mu is not None else "")
