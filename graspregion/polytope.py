@@ -8,17 +8,19 @@ active inequalities, and every such solution that satisfies all inequalities is 
 
 from __future__ import annotations
 
-import itertools
+import math
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._combinations import all_combinations
+from .exceptions import InvalidInput
 from .solvers import solve_lp
 from .tolerances import LENGTH_RTOL, LP_RTOL
 
-__all__ = ["Polytope", "polytope_from_halfspaces"]
+__all__ = ["ENUMERATION_LIMIT", "POLYTOPE_METHODS", "Polytope", "polytope_from_halfspaces"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,8 +71,9 @@ def polytope_from_halfspaces(
     *,
     scale: float,
     solver: str | None = None,
-) -> tuple[Polytope | None, NDArray[np.bool_]]:
-    """Reduce ``{x : A x <= b}`` by LP and enumerate its vertices.
+    method: str = "lp",
+) -> Polytope | None:
+    """Reduce ``{x : A x <= b}`` to irredundant form and compute its vertices.
 
     The set must be bounded (graspregion always includes the edge box ``0 <= l <= L``).
 
@@ -82,64 +85,146 @@ def polytope_from_halfspaces(
         The problem's length scale; tolerances are ``LENGTH_RTOL * scale`` for vertices and
         membership, ``LP_RTOL * scale`` for decisions read off LP optima.
     solver
-        cvxpy LP solver name; default ``"clarabel"``.
+        cvxpy LP solver name for the ``"lp"`` method; default ``"clarabel"``.
+    method
+        ``"lp"`` (the reference): a Chebyshev-centre LP decides emptiness and gives an interior
+        point, one LP per inequality decides redundancy, and the vertices are the feasible
+        solutions of ``n`` irredundant active inequalities.
+        ``"enumerate"`` (exact, no LP): the vertices are the feasible solutions of every
+        nonsingular ``n``-subset of the inequalities; the polytope is empty when there are none;
+        an inequality is irredundant when its active vertices span a facet (affine dimension
+        ``n - 1``); the interior point is the vertices' mean. A lower-dimensional polytope keeps
+        its implicit equalities (the rows active at every vertex; possibly more of them than a
+        minimal description needs) and its relative facets. It falls back to ``"lp"`` when there
+        are more than ``ENUMERATION_LIMIT`` subsets.
 
     Returns
     -------
-    The polytope, or None when it is empty; and a boolean mask over the input rows marking those
-    kept as irredundant.
+    The polytope, or None when it is empty.
     """
-    A = np.asarray(A, dtype=float)
-    b = np.asarray(b, dtype=float)
-    m, n = A.shape
+    if method not in POLYTOPE_METHODS:
+        raise InvalidInput(f"method must be one of {', '.join(POLYTOPE_METHODS)}; got {method!r}")
     tol = LENGTH_RTOL * scale
-    lp_tol = LP_RTOL * scale
+    rows = _unit_rows(np.asarray(A, dtype=float), np.asarray(b, dtype=float), tol)
+    if rows is None:
+        return None
+    unit_A, unit_b = rows
+    if method == "enumerate":
+        result = _by_enumeration(unit_A, unit_b, tol)
+        if result is not _UNDECIDED:
+            return result  # type: ignore[return-value]
+    return _by_lp(unit_A, unit_b, scale, solver)
+
+
+POLYTOPE_METHODS = ("lp", "enumerate")
+#: Largest number of ``n``-subsets of inequalities the ``"enumerate"`` method will solve.
+ENUMERATION_LIMIT = 20_000
+_UNDECIDED = object()
+
+
+def _unit_rows(
+    A: NDArray[np.float64], b: NDArray[np.float64], tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """Rows scaled to unit normals, zero rows dropped; None when a zero row is infeasible."""
     norms = np.linalg.norm(A, axis=1)
-    keep = np.zeros(m, dtype=bool)
     degenerate = norms <= 1e-14 * max(float(norms.max(initial=0.0)), 1.0)
     if np.any(b[degenerate] < -tol):
-        return None, keep  # a row 0 . x <= negative number
+        return None  # a row 0 . x <= negative number
     rows = np.flatnonzero(~degenerate)
-    unit_A = A[rows] / norms[rows, None]
-    unit_b = b[rows] / norms[rows]
+    return A[rows] / norms[rows, None], b[rows] / norms[rows]
 
+
+def _by_lp(
+    unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], scale: float, solver: str | None
+) -> Polytope | None:
+    n = unit_A.shape[1]
+    tol = LENGTH_RTOL * scale
+    lp_tol = LP_RTOL * scale
+    # The LPs are solved in units of ``scale``, so that their data are of order 1 whatever the
+    # object's size and the backends' absolute tolerances mean the same thing at every scale.
+    scaled_b = unit_b / scale
     # Chebyshev centre with a free radius: always feasible, empty exactly when the radius < 0.
     cap = np.zeros((1, n + 1))
     cap[0, -1] = 1.0
     cheb = solve_lp(
         np.concatenate([np.zeros(n), [-1.0]]),
-        np.vstack([np.hstack([unit_A, np.ones((len(rows), 1))]), cap]),
-        np.concatenate([unit_b, [scale]]),
+        np.vstack([np.hstack([unit_A, np.ones((len(unit_b), 1))]), cap]),
+        np.concatenate([scaled_b, [1.0]]),
         solver=solver,
     )
-    radius = -cheb.objective
+    radius = -cheb.objective * scale
     if radius < -lp_tol:
-        return None, keep
+        return None
 
     # Redundancy: a row is redundant when the others already keep a . x <= b.
-    irredundant = np.ones(len(rows), dtype=bool)
-    for i in range(len(rows)):
+    irredundant = np.ones(len(unit_b), dtype=bool)
+    for i in range(len(unit_b)):
         others = irredundant.copy()
         others[i] = False
         A_ub = np.vstack([unit_A[others], unit_A[i : i + 1]])
-        b_ub = np.concatenate([unit_b[others], [unit_b[i] + scale]])
-        highest = -solve_lp(-unit_A[i], A_ub, b_ub, solver=solver).objective
+        b_ub = np.concatenate([scaled_b[others], [scaled_b[i] + 1.0]])
+        highest = -solve_lp(-unit_A[i], A_ub, b_ub, solver=solver).objective * scale
         if highest <= unit_b[i] + lp_tol:
             irredundant[i] = False
 
     vertices = _vertices(unit_A[irredundant], unit_b[irredundant], unit_A, unit_b, tol)
     if not len(vertices):
-        return None, keep
-    interior = cheb.x[:n] if radius > lp_tol else vertices.mean(axis=0)
-    keep[rows[irredundant]] = True
-    polytope = Polytope(
-        A=_readonly(unit_A[irredundant]),
-        b=_readonly(unit_b[irredundant]),
+        return None
+    interior = cheb.x[:n] * scale if radius > lp_tol else vertices.mean(axis=0)
+    return _polytope(unit_A[irredundant], unit_b[irredundant], vertices, interior, tol)
+
+
+def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], tol: float) -> object:
+    """The polytope, None when empty, or ``_UNDECIDED`` when there are too many subsets.
+
+    Rows never active at a vertex are redundant. For a ``k``-dimensional polytope, the rows
+    active at every vertex (its implicit equalities) cut out its affine hull, and of the others
+    exactly those whose active vertices span a ``(k - 1)``-dimensional face (a facet, relative to
+    the hull) are needed.
+    """
+    n = unit_A.shape[1]
+    unit_A, unit_b = _distinct_rows(unit_A, unit_b, tol)
+    if math.comb(len(unit_b), n) > ENUMERATION_LIMIT:
+        return _UNDECIDED
+    vertices = _vertices(unit_A, unit_b, unit_A, unit_b, tol)
+    if not len(vertices):
+        return None
+    dim = _affine_dimension(vertices, tol)
+    active = np.abs(unit_b[None, :] - vertices @ unit_A.T) <= 10 * tol  # (vertices, rows)
+    implicit = active.all(axis=0)
+    facets = np.array(
+        [
+            active[:, i].any() and not implicit[i] and _affine_dimension(vertices[active[:, i]], tol) == dim - 1
+            for i in range(len(unit_b))
+        ],
+        dtype=bool,
+    )
+    kept = implicit | facets if dim < n else facets
+    return _polytope(unit_A[kept], unit_b[kept], vertices, vertices.mean(axis=0), tol)
+
+
+def _distinct_rows(
+    unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Drop rows that repeat an earlier row's half-space, keeping the tighter of a pair."""
+    keep: list[int] = []
+    for i in np.argsort(unit_b, kind="stable"):
+        if not any(np.max(np.abs(unit_A[i] - unit_A[k])) <= 1e-12 for k in keep):
+            keep.append(int(i))
+    order = sorted(keep)
+    return unit_A[order], unit_b[order]
+
+
+def _polytope(
+    A: NDArray[np.float64], b: NDArray[np.float64], vertices: NDArray[np.float64], interior: ArrayLike, tol: float
+) -> Polytope:
+    return Polytope(
+        A=_readonly(A),
+        b=_readonly(b),
         vertices=_readonly(vertices),
         interior_point=_readonly(np.asarray(interior, dtype=float)),
         tol=tol,
     )
-    return polytope, keep
 
 
 def _vertices(
@@ -153,15 +238,20 @@ def _vertices(
     m, n = A.shape
     if m < n:
         return np.zeros((0, n))
-    subsets = np.array(list(itertools.combinations(range(m), n)), dtype=int)
+    subsets = _subsets(m, n)
     systems = A[subsets]  # (s, n, n)
     rhs = b[subsets]
     # Reject near-singular systems by their condition, not by a failed solve.
     singular = np.linalg.svd(systems, compute_uv=False)
     regular = singular[:, -1] > 1e-10 * singular[:, 0]
-    points = np.linalg.solve(systems[regular], rhs[regular][..., None])[..., 0]
+    points = np.asarray(np.linalg.solve(systems[regular], rhs[regular][..., None])[..., 0], dtype=np.float64)
     feasible = np.all(points @ A_all.T <= b_all + 10 * tol, axis=1)
     return _unique_points(points[feasible], 10 * tol)
+
+
+@cache
+def _subsets(m: int, n: int) -> NDArray[np.intp]:
+    return all_combinations(0, m, n)
 
 
 def _unique_points(points: NDArray[np.float64], tol: float) -> NDArray[np.float64]:
@@ -170,12 +260,13 @@ def _unique_points(points: NDArray[np.float64], tol: float) -> NDArray[np.float6
     for point in points[np.lexsort(points.T[::-1])] if len(points) else points:
         if not any(np.max(np.abs(point - other)) <= tol for other in kept):
             kept.append(point)
-    return np.array(kept).reshape(-1, points.shape[1])
+    return np.array(kept).reshape(-1, points.shape[1]) + 0.0  # no negative zeros
 
 
 def _affine_dimension(vertices: NDArray[np.float64], tol: float) -> int:
+    """Dimension of the points' affine hull: -1 for no points, 0 for one."""
     if len(vertices) <= 1:
-        return 0
+        return len(vertices) - 1
     singular = np.linalg.svd(vertices - vertices.mean(axis=0), compute_uv=False)
     return int(np.sum(singular > 10 * tol * np.sqrt(len(vertices))))
 

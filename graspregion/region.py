@@ -27,7 +27,7 @@ from .cone import span_vectors
 from .exceptions import InvalidInput
 from .hyperplanes import boundary_hyperplanes
 from .polygon import Polygon
-from .polytope import Polytope, polytope_from_halfspaces
+from .polytope import POLYTOPE_METHODS, Polytope, polytope_from_halfspaces
 from .screening import friction_matrix, screen
 from .tolerances import LENGTH_RTOL
 
@@ -70,7 +70,11 @@ class Region:
     scale
         Length scale for tolerances (the object's :attr:`Polygon.size`).
     solver
-        cvxpy LP solver for the pieces and the failing polytopes.
+        cvxpy LP solver for the pieces and the failing polytopes (``method="lp"``).
+    method
+        How pieces and failing polytopes are reduced: ``"enumerate"`` (exact vertex enumeration,
+        no LP; the default), or ``"lp"``, the paper-faithful reference with LP calls for
+        emptiness, interior points and redundancy. See :func:`polytope_from_halfspaces`.
     edges
         The edges the fingers are on, for labels (optional).
 
@@ -89,7 +93,11 @@ class Region:
         scale: float,
         solver: str | None = None,
         edges: tuple[int, ...] | None = None,
+        method: str = "enumerate",
     ) -> None:
+        if method not in POLYTOPE_METHODS:
+            raise InvalidInput(f"method must be one of {', '.join(POLYTOPE_METHODS)}; got {method!r}")
+        self._method = method
         self._edges = edges
         self._A = _readonly(A)
         self._b = _readonly(b)
@@ -110,6 +118,11 @@ class Region:
     def b(self) -> NDArray[np.float64]:
         """``(J,)`` hyperplane offsets (eq. 16)."""
         return self._b
+
+    @property
+    def method(self) -> str:
+        """How pieces are reduced: ``"enumerate"`` or ``"lp"``."""
+        return self._method
 
     @property
     def edges(self) -> tuple[int, ...] | None:
@@ -176,7 +189,7 @@ class Region:
         for sign in (1.0, -1.0):
             A = np.vstack([-sign * self._unit_A.T, box_A])
             b = np.concatenate([sign * self._unit_b, box_b])
-            results.append(polytope_from_halfspaces(A, b, scale=self._scale, solver=self._solver)[0])
+            results.append(polytope_from_halfspaces(A, b, scale=self._scale, solver=self._solver, method=self._method))
         return results[0], results[1]
 
     @cached_property
@@ -218,8 +231,12 @@ class Region:
             halfspaces.append((np.vstack([a_q, -a_r]), np.array([-c_q, c_r]), q, r, 2))
         pieces = []
         for A, b, q, r, side in halfspaces:
-            polytope, _ = polytope_from_halfspaces(
-                np.vstack([A, box_A]), np.concatenate([b, box_b]), scale=self._scale, solver=self._solver
+            polytope = polytope_from_halfspaces(
+                np.vstack([A, box_A]),
+                np.concatenate([b, box_b]),
+                scale=self._scale,
+                solver=self._solver,
+                method=self._method,
             )
             if polytope is not None:
                 pieces.append(
@@ -298,12 +315,15 @@ class Candidate:
     ----------
     polygon, edges, mu, solver
         The object, the edges (increasing), the friction coefficient and the LP solver.
+    method
+        The region's reduction method (see :class:`Region`).
     """
 
     polygon: Polygon
     edges: tuple[int, ...]
     mu: float
     solver: str | None = field(default=None, repr=False)
+    method: str = field(default="enumerate", repr=False)
 
     @cached_property
     def span_vectors(self) -> NDArray[np.float64]:
@@ -321,6 +341,7 @@ class Candidate:
             scale=self.polygon.size,
             solver=self.solver,
             edges=self.edges,
+            method=self.method,
         )
 
 
@@ -353,7 +374,7 @@ class Analysis:
         raise InvalidInput(f"edges {key} are not a candidate (rejected or not {self.fingers} edges)")
 
 
-def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None) -> Analysis:
+def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None, method: str = "auto") -> Analysis:
     """Screen every edge combination and set up the candidates' regions (Sections 3-4).
 
     Screening runs now; span vectors, hyperplanes and regions are computed when first asked for.
@@ -368,16 +389,22 @@ def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = N
         Coulomb friction coefficient, ``>= 0``.
     solver
         cvxpy LP solver (lower case) for screening and regions; default ``"clarabel"``.
+    method
+        ``"auto"`` (default): closed-form screening and exact vertex enumeration for regions, or
+        LPs for both when a solver is named. ``"lp"`` (batched) and ``"lp-loop"``: the paper's
+        LP method for screening and regions. ``"geometric"``: closed forms for both. All give
+        the same answers (:func:`screen`, :class:`Region`).
 
     Returns
     -------
     Analysis
     """
     friction = _validate.check_mu(mu)
-    accepted = screen(polygon, fingers, friction, solver=solver)
+    accepted = screen(polygon, fingers, friction, solver=solver, method=method)
+    region_method = "lp" if method in ("lp", "lp-loop") or (method == "auto" and solver is not None) else "enumerate"
     passed = set(accepted)
     rejected = [edges for edges in itertools.combinations(range(polygon.num_edges), fingers) if edges not in passed]
-    candidates = [Candidate(polygon, edges, friction, solver) for edges in accepted]
+    candidates = [Candidate(polygon, edges, friction, solver, region_method) for edges in accepted]
     return Analysis(polygon, int(fingers), friction, candidates, rejected)
 
 

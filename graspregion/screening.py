@@ -1,24 +1,64 @@
 """Step 1: edge-candidate screening by force equilibrium (paper Section 3, eq. 4-6).
 
 A combination of edges can only hold the object if its fingers' forces can balance:
-``E1 k = 0`` with ``k >= 0`` and ``k != 0`` (eq. 4). Normalising ``1' k = 1`` makes that an LP
-feasibility problem per combination.
+``E1 k = 0`` with ``k >= 0`` and ``k != 0`` (eq. 4). Normalising ``1' k = 1``, that holds exactly
+when the origin lies in the convex hull of the combination's friction-cone edges. Every method
+here decides it the same way: the combination passes when the *equilibrium margin*, the
+infinity-norm distance from the origin to that hull, is at most ``SCREEN_TOL``
+(:mod:`graspregion.tolerances`).
+
+Methods
+-------
+``"lp"``
+    The reference. The margin is the optimum of the LP
+    ``min s  s.t.  -s <= E1 k <= s,  k >= 0,  1' k = 1`` (through cvxpy). Many combinations go
+    into one LP, each block with its own ``k`` and ``s`` and the objective the sum of the ``s``:
+    the blocks are independent, so one solve gives every block's optimum.
+``"lp-loop"``
+    The same LP solved once per combination (kept for benchmarking).
+``"geometric"``
+    A closed form, vectorised over combinations. All friction cones have the same half-angle
+    ``phi = atan(mu)``, so the cone edges of a combination lie in an open half-plane exactly when
+    the largest circular gap ``G`` between consecutive inward-normal angles exceeds
+    ``pi + 2 phi``. Then the part of the hull facing the origin is the chord between the two cone
+    edges bounding that gap, and the margin is the infinity-norm distance from the origin to that
+    chord, in closed form; otherwise the margin is 0.
+``"auto"`` (default)
+    ``"geometric"``, unless a solver is named, in which case ``"lp"``: naming a solver asks for
+    the LP.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+import math
+from collections.abc import Iterator, Sequence
+from functools import cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _validate
+from ._combinations import combination_blocks
+from .exceptions import InvalidInput
 from .polygon import Polygon
-from .solvers import solve_lp
+from .solvers import run_cvxpy, solve_lp, with_fallbacks
 from .tolerances import SCREEN_TOL
 
-__all__ = ["friction_matrix", "screen", "equilibrium_margin"]
+__all__ = [
+    "SCREENING_METHODS",
+    "equilibrium_margin",
+    "equilibrium_margins",
+    "friction_matrix",
+    "screen",
+]
+
+SCREENING_METHODS = ("auto", "geometric", "lp", "lp-loop")
+
+# Combinations per block in the vectorised and batched methods: bounds memory and LP size.
+_GEOMETRIC_BLOCK = 1 << 17
+_LP_BATCH = 256
 
 
 def friction_matrix(polygon: Polygon, edges: Sequence[int], mu: float) -> NDArray[np.float64]:
@@ -30,30 +70,119 @@ def friction_matrix(polygon: Polygon, edges: Sequence[int], mu: float) -> NDArra
     return cones.reshape(-1, 2).T
 
 
-def equilibrium_margin(E1: NDArray[np.float64], *, solver: str | None = None) -> float:
-    """Infinity-norm distance from the origin to the convex hull of the columns of ``E1``.
-
-    It is the optimum of the LP ``min s  s.t.  -s <= E1 k <= s,  k >= 0,  1' k = 1``, which is
-    always feasible; force equilibrium (eq. 4) holds exactly when it is zero.
-    """
+def _margin_lp(
+    E1: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``(c, A_ub, b_ub, A_eq)`` of the margin LP over ``x = (k, s)`` for one combination."""
     m = E1.shape[1]
     ones = np.ones((2, 1))
     A_ub = np.block([[E1, -ones], [-E1, -ones], [-np.eye(m), np.zeros((m, 1))]])
-    b_ub = np.zeros(4 + m)
-    A_eq = np.concatenate([np.ones(m), [0.0]])[None, :]
     c = np.zeros(m + 1)
     c[-1] = 1.0
+    return c, A_ub, np.zeros(4 + m), np.concatenate([np.ones(m), [0.0]])[None, :]
+
+
+def equilibrium_margin(E1: NDArray[np.float64], *, solver: str | None = None) -> float:
+    """Infinity-norm distance from the origin to the convex hull of the columns of ``E1``, by LP.
+
+    It is the optimum of ``min s  s.t.  -s <= E1 k <= s,  k >= 0,  1' k = 1``, which is always
+    feasible; force equilibrium (eq. 4) holds exactly when it is zero.
+    """
+    c, A_ub, b_ub, A_eq = _margin_lp(E1)
     # The optimum is >= 0 by construction; a backend may land a rounding error below it.
     return max(0.0, solve_lp(c, A_ub, b_ub, A_eq, np.ones(1), solver=solver).objective)
 
 
-def screen(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None) -> list[tuple[int, ...]]:
+def equilibrium_margins(polygon: Polygon, combinations: NDArray[np.intp], mu: float) -> NDArray[np.float64]:
+    """The equilibrium margin of each combination, in closed form (see the module's ``"geometric"``).
+
+    Parameters
+    ----------
+    combinations
+        ``(K, n)`` edge indices, one combination per row.
+
+    Returns
+    -------
+    ``(K,)`` margins: 0 where forces balance.
+    """
+    return _margins(polygon, combinations, mu, only_near=None)
+
+
+def _balanced(polygon: Polygon, combinations: NDArray[np.intp], mu: float) -> NDArray[np.bool_]:
+    """Whether each combination's margin is ``<= SCREEN_TOL``, computing margins only near it.
+
+    The chord lies at Euclidean distance ``sin(excess / 2)`` from the origin, where ``excess`` is
+    how far the widest gap exceeds ``pi + 2 phi``; the infinity-norm distance is at least that
+    over ``sqrt(2)``, so rows with ``sin(excess / 2) > sqrt(2) SCREEN_TOL`` fail without it.
+    """
+    return _margins(polygon, combinations, mu, only_near=np.sqrt(2) * SCREEN_TOL) <= SCREEN_TOL
+
+
+def _margins(
+    polygon: Polygon, combinations: NDArray[np.intp], mu: float, only_near: float | None
+) -> NDArray[np.float64]:
+    """Margins in closed form; with ``only_near``, rows whose chord is farther than it get inf."""
+    combos = np.asarray(combinations, dtype=np.intp)
+    normals = polygon.inward_normals
+    angles = np.arctan2(normals[:, 1], normals[:, 0])
+    half_angle = math.atan(mu)
+    centres = np.sort(angles[combos], axis=1)
+    gaps = np.diff(centres, axis=1, append=centres[:, :1] + 2 * np.pi)
+    widest = np.argmax(gaps, axis=1)
+    rows = np.arange(len(combos))
+    excess = gaps[rows, widest] - 2 * half_angle - np.pi
+    margins = np.zeros(len(combos))
+    outside = excess > 0
+    if only_near is not None:
+        far = np.sin(np.minimum(excess, np.pi) / 2) > only_near
+        margins[far] = np.inf
+        outside &= ~far
+    outside = np.flatnonzero(outside)
+    if outside.size:
+        # The gap runs counter-clockwise from cone k's upper edge to cone k+1's lower edge.
+        start = centres[outside, widest[outside]] + half_angle
+        stop = centres[outside, (widest[outside] + 1) % combos.shape[1]] - half_angle
+        a = np.column_stack([np.cos(start), np.sin(start)])
+        b = np.column_stack([np.cos(stop), np.sin(stop)])
+        margins[outside] = _chord_distance(a, b)
+    return margins
+
+
+def _chord_distance(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``min over s in [0, 1] of |(1 - s) a + s b|_inf``, row by row, in closed form.
+
+    The function is convex and piecewise linear in ``s``; its minimum is at an end or where
+    ``x = 0``, ``y = 0`` or ``|x| = |y|``.
+    """
+    delta = b - a
+    candidates = [np.zeros(len(a)), np.ones(len(a))]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for numerator, denominator in (
+            (-a[:, 0], delta[:, 0]),
+            (-a[:, 1], delta[:, 1]),
+            (a[:, 1] - a[:, 0], delta[:, 0] - delta[:, 1]),
+            (-(a[:, 0] + a[:, 1]), delta[:, 0] + delta[:, 1]),
+        ):
+            s = numerator / denominator
+            candidates.append(np.where(np.isfinite(s), np.clip(s, 0.0, 1.0), 0.0))
+    s_all = np.stack(candidates, axis=1)  # (K, 6)
+    points = a[:, None, :] + s_all[..., None] * delta[:, None, :]
+    return np.min(np.max(np.abs(points), axis=2), axis=1)
+
+
+def screen(
+    polygon: Polygon,
+    fingers: int,
+    mu: float,
+    *,
+    solver: str | None = None,
+    method: str = "auto",
+) -> list[tuple[int, ...]]:
     """Edge combinations whose fingers can balance forces (eq. 4).
 
-    One LP per combination of ``fingers`` distinct edges: the combination passes when
-    ``E1 k = 0, k >= 0, 1' k = 1`` is feasible, decided as :func:`equilibrium_margin`
-    ``<= SCREEN_TOL`` (:mod:`graspregion.tolerances`). This is necessary for a grasp, not
-    sufficient: moment equilibrium is left to the region (Section 4).
+    A combination passes when ``E1 k = 0, k >= 0, 1' k = 1`` is feasible, decided as an
+    equilibrium margin ``<= SCREEN_TOL``. This is necessary for a grasp, not sufficient: moment
+    equilibrium is left to the region (Section 4). All methods agree; see the module docstring.
 
     Parameters
     ----------
@@ -64,7 +193,9 @@ def screen(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = No
     mu
         Coulomb friction coefficient, ``>= 0``.
     solver
-        cvxpy LP solver name (lower case); default ``"clarabel"``.
+        cvxpy LP solver name (lower case) for the LP methods; default ``"clarabel"``.
+    method
+        ``"auto"`` (default), ``"geometric"``, ``"lp"`` (batched) or ``"lp-loop"``.
 
     Returns
     -------
@@ -73,13 +204,91 @@ def screen(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = No
     Raises
     ------
     GraspRegionError
-        For a bad finger count, mu or solver name.
+        For a bad finger count, mu, method or solver name.
     """
     _validate.check_polygon(polygon)
     count = _validate.check_fingers(fingers, polygon)
     friction = _validate.check_mu(mu)
-    return [
-        edges
-        for edges in itertools.combinations(range(polygon.num_edges), count)
-        if equilibrium_margin(friction_matrix(polygon, edges, friction), solver=solver) <= SCREEN_TOL
-    ]
+    chosen = _resolve_method(method, solver)
+    d = polygon.num_edges
+    if chosen == "lp-loop":
+        return [
+            edges
+            for edges in itertools.combinations(range(d), count)
+            if equilibrium_margin(friction_matrix(polygon, edges, friction), solver=solver) <= SCREEN_TOL
+        ]
+    accepted: list[tuple[int, ...]] = []
+    for block in _blocks(d, count, chosen):
+        if chosen == "geometric":
+            passed = _balanced(polygon, block, friction)
+        else:
+            passed = _batched_lp_margins(polygon, block, friction, solver) <= SCREEN_TOL
+        # zip over columns builds the tuples in C, three times faster than map(tuple, rows).
+        accepted.extend(zip(*block[passed].T.tolist(), strict=True))
+    return accepted
+
+
+def _resolve_method(method: str, solver: str | None) -> str:
+    if method not in SCREENING_METHODS:
+        raise InvalidInput(f"method must be one of {', '.join(SCREENING_METHODS)}; got {method!r}")
+    if method == "auto":
+        return "geometric" if solver is None else "lp"
+    return method
+
+
+def _blocks(d: int, n: int, method: str) -> Iterator[NDArray[np.intp]]:
+    size = _GEOMETRIC_BLOCK if method == "geometric" else _LP_BATCH
+    for block in combination_blocks(d, n, size):
+        for start in range(0, len(block), size):
+            yield block[start : start + size]
+
+
+def _batched_lp_margins(
+    polygon: Polygon, block: NDArray[np.intp], mu: float, solver: str | None
+) -> NDArray[np.float64]:
+    """Margins of a block of combinations from one LP with a separate slack per combination."""
+    cones = polygon.friction_edges(mu)[block]  # (B, n, 2 cone edges, 2)
+    directions = cones.reshape(len(block), -1, 2)  # (B, 2n, 2)
+    count = len(block)
+    # Pad to the cached problem's batch size with copies of the first row, dropped afterwards.
+    padded = np.concatenate([directions, np.repeat(directions[:1], _LP_BATCH - count, axis=0)])
+
+    def attempt(name: str) -> NDArray[np.float64]:
+        lp = _batched_margin_lp(directions.shape[1], name)
+        lp.x_parts.value = padded[:, :, 0]
+        lp.y_parts.value = padded[:, :, 1]
+        run_cvxpy(lp.problem, name)
+        if lp.slack.value is None:  # pragma: no cover - run_cvxpy only returns on an optimum
+            raise RuntimeError("optimal LP without a solution")
+        return np.maximum(np.asarray(lp.slack.value, dtype=float)[:count], 0.0)
+
+    margins, _ = with_fallbacks(solver, attempt)
+    return margins
+
+
+class _BatchedMarginLP:
+    """The margin LP of ``_LP_BATCH`` combinations at once, parametrised by their cone edges."""
+
+    def __init__(self, m: int) -> None:
+        import cvxpy as cp
+
+        self.x_parts = cp.Parameter((_LP_BATCH, m))
+        self.y_parts = cp.Parameter((_LP_BATCH, m))
+        weights = cp.Variable((_LP_BATCH, m), nonneg=True)
+        self.slack = cp.Variable(_LP_BATCH)
+        x_sum = cp.sum(cp.multiply(self.x_parts, weights), axis=1)
+        y_sum = cp.sum(cp.multiply(self.y_parts, weights), axis=1)
+        constraints: list[Any] = [
+            cp.sum(weights, axis=1) == 1,
+            x_sum <= self.slack,
+            -self.slack <= x_sum,
+            y_sum <= self.slack,
+            -self.slack <= y_sum,
+        ]
+        self.problem = cp.Problem(cp.Minimize(cp.sum(self.slack)), constraints)
+
+
+@cache
+def _batched_margin_lp(m: int, solver: str) -> _BatchedMarginLP:
+    del solver  # one compiled problem per backend
+    return _BatchedMarginLP(m)

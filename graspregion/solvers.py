@@ -17,15 +17,17 @@ import contextlib
 import os
 import time
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from functools import cache
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .exceptions import InvalidInput, SolverError
+
+T = TypeVar("T")
 
 __all__ = [
     "DEFAULT_LP_SOLVER",
@@ -60,12 +62,12 @@ DEFAULT_QP_SOLVER = "clarabel"
 _LP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
-    "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200_000},
+    "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
 }
 _QP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
-    "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200_000},
+    "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
     "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
 }
@@ -243,22 +245,65 @@ def solve_lp(
         optimum, or returns a point whose residuals exceed ``1e-7`` relative to the data. The
         message names each backend tried and its status.
     """
+    solution, failures = with_fallbacks(solver, lambda name: _solve_lp_with(name, c, A_ub, b_ub, A_eq, b_eq))
+    return replace(solution, fallbacks=failures) if failures else solution
+
+
+def with_fallbacks(solver: str | None, attempt: Callable[[str], T]) -> tuple[T, tuple[tuple[str, str], ...]]:
+    """Run ``attempt(name)`` with the pinned LP solver, or along the fallback chain when unpinned.
+
+    Returns
+    -------
+    The first successful result and the ``(solver, status)`` of each attempt that failed before it.
+
+    Raises
+    ------
+    SolverError
+        When the pinned solver fails, or every solver of the chain does.
+    """
     if solver is not None:
-        return _solve_lp_with(resolve_lp_solver(solver), c, A_ub, b_ub, A_eq, b_eq)
+        return attempt(resolve_lp_solver(solver)), ()
     installed = available_lp_solvers()
     chain = [DEFAULT_LP_SOLVER] + [name for name in LP_FALLBACKS if name in installed and name != DEFAULT_LP_SOLVER]
     failures: list[SolverError] = []
     for name in chain:
         try:
-            solution = _solve_lp_with(name, c, A_ub, b_ub, A_eq, b_eq)
+            result = attempt(name)
         except SolverError as exn:
             failures.append(exn)
             continue
-        if failures:
-            solution = replace(solution, fallbacks=tuple((f.solver, f.status) for f in failures))
-        return solution
+        return result, tuple((f.solver, f.status) for f in failures)
     attempts = "; ".join(str(f) for f in failures)
     raise SolverError(failures[0].solver, failures[0].status, f"and every fallback failed too: {attempts}")
+
+
+def run_cvxpy(problem: Any, name: str) -> float:
+    """Solve a built cvxpy problem with backend ``name``; return the seconds the solve took.
+
+    Raises
+    ------
+    SolverError
+        Unless the backend reports an accurate optimum.
+    """
+    import cvxpy as cp
+
+    if name == "highs":
+        _silence_highs_banner()
+    start = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            # No warm start: cvxpy would update the previous backend object in place, and
+            # Clarabel's updated solver keeps the old data's equilibration, which made answers
+            # depend on what was solved before (seen as spurious "optimal_inaccurate").
+            problem.solve(solver=name.upper(), warm_start=False, **_LP_OPTIONS.get(name, {}))
+    except cp.error.SolverError as exn:
+        raise SolverError(name, FAILED, str(exn)) from exn
+    elapsed = time.perf_counter() - start
+    raw = str(problem.status)
+    if _CVXPY_STATUS.get(raw, FAILED) != OPTIMAL:
+        raise SolverError(name, raw, "on an LP that is feasible and bounded by construction")
+    return elapsed
 
 
 def _solve_lp_with(
@@ -269,10 +314,6 @@ def _solve_lp_with(
     A_eq: NDArray[np.float64] | None,
     b_eq: NDArray[np.float64] | None,
 ) -> LPSolution:
-    import cvxpy as cp
-
-    if name == "highs":
-        _silence_highs_banner()
     c = np.asarray(c, dtype=float)
     A_ub_ = np.zeros((0, c.size)) if A_ub is None else np.asarray(A_ub, dtype=float)
     b_ub_ = np.zeros(0) if b_ub is None else np.asarray(b_ub, dtype=float)
@@ -284,21 +325,9 @@ def _solve_lp_with(
         lp.A_ub.value, lp.b_ub.value = A_ub_, b_ub_
     if lp.A_eq is not None:
         lp.A_eq.value, lp.b_eq.value = A_eq_, b_eq_
-    start = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            # No warm start: cvxpy would update the previous backend object in place, and
-            # Clarabel's updated solver keeps the old data's equilibration, which made answers
-            # depend on what was solved before (seen as spurious "optimal_inaccurate").
-            lp.problem.solve(solver=name.upper(), warm_start=False, **_LP_OPTIONS.get(name, {}))
-    except cp.error.SolverError as exn:
-        raise SolverError(name, FAILED, str(exn)) from exn
-    elapsed = time.perf_counter() - start
-    raw = str(lp.problem.status)
-    status = _CVXPY_STATUS.get(raw, FAILED)
-    if status != OPTIMAL or lp.x.value is None:
-        raise SolverError(name, raw, "on an LP that is feasible and bounded by construction")
+    elapsed = run_cvxpy(lp.problem, name)
+    if lp.x.value is None:
+        raise SolverError(name, FAILED, "reported optimal without a solution")
     x = np.asarray(lp.x.value, dtype=float)
     residual = max(
         float(np.max(A_ub_ @ x - b_ub_, initial=0.0)),

@@ -1,10 +1,21 @@
+import os
+
 import matplotlib
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 
 matplotlib.use("Agg")  # headless: tests draw figures without a display
 
-import graspregion as gr
+# Hypothesis profiles: "ci" (default) keeps the suite quick; run "long" by hand with
+# HYPOTHESIS_PROFILE=long pytest.
+settings.register_profile(
+    "ci", max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.register_profile("long", max_examples=600, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+import graspregion as gr  # noqa: E402
 
 PAPER_VERTICES = [(2.0, 7.0), (2.0, 2.0), (13.0, 2.0), (8.0, 7.0)]
 

@@ -1,0 +1,95 @@
+"""Every fast path is exact: it agrees with the LP reference path."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from strategies import friction_coefficients, simple_polygons
+
+import graspregion as gr
+from graspregion.polytope import polytope_from_halfspaces
+
+
+def point_set(points, digits=6):
+    return sorted(tuple(np.round(p, digits) + 0.0) for p in np.asarray(points))
+
+
+def assert_same_region(fast, reference, rng):
+    assert [p.label for p in fast.pieces] == [p.label for p in reference.pieces]
+    for p, q in zip(fast.pieces, reference.pieces):
+        assert point_set(p.vertices) == point_set(q.vertices), p.label
+        assert p.dim == q.dim
+        if p.dim == fast.fingers:  # full-dimensional: the facets are unique
+            assert point_set(np.column_stack([p.A, p.b])) == point_set(np.column_stack([q.A, q.b])), p.label
+        # Same set: agree on points around the piece (vertices, their mixtures, nudges).
+        mixes = rng.dirichlet(np.ones(len(p.vertices)), size=30) @ p.vertices
+        probes = np.vstack([p.vertices, mixes, mixes + rng.normal(scale=1e-3 * fast.lengths.max(), size=mixes.shape)])
+        np.testing.assert_array_equal(p.contains(probes), q.contains(probes))
+    assert fast.volume == pytest.approx(reference.volume, rel=1e-9, abs=1e-10 * fast.box_volume)
+
+
+def regions(polygon, fingers, mu, edges):
+    fast = gr.Region(
+        *_hyperplanes(polygon, edges, mu), polygon.edge_lengths[list(edges)], scale=polygon.size, method="enumerate"
+    )
+    reference = gr.Region(
+        *_hyperplanes(polygon, edges, mu), polygon.edge_lengths[list(edges)], scale=polygon.size, method="lp"
+    )
+    return fast, reference
+
+
+def _hyperplanes(polygon, edges, mu):
+    from graspregion.cone import span_vectors
+    from graspregion.hyperplanes import boundary_hyperplanes
+    from graspregion.screening import friction_matrix
+
+    return boundary_hyperplanes(polygon, edges, mu, span_vectors(friction_matrix(polygon, edges, mu)))
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.5, 1.0])
+@pytest.mark.parametrize("fingers", [2, 3])
+def test_enumeration_matches_lp_on_the_paper(paper, fingers, mu, rng):
+    for candidate in gr.analyze(paper, fingers, mu).candidates:
+        fast, reference = regions(paper, fingers, mu, candidate.edges)
+        assert_same_region(fast, reference, rng)
+
+
+@given(simple_polygons(max_vertices=6), friction_coefficients(), st.integers(2, 3), st.integers(0, 2**31))
+def test_enumeration_matches_lp_on_random_polygons(vertices, mu, fingers, seed):
+    polygon = gr.Polygon(vertices)
+    candidates = gr.analyze(polygon, fingers, mu).candidates
+    rng = np.random.default_rng(seed)
+    for candidate in candidates[:: max(1, len(candidates) // 2)][:2]:
+        fast, reference = regions(polygon, fingers, mu, candidate.edges)
+        assert_same_region(fast, reference, rng)
+
+
+def test_lower_dimensional_polytopes_keep_their_implicit_equalities():
+    """A segment on the x-axis and a point, given by inequalities only."""
+    segment = polytope_from_halfspaces(
+        [[0, 1], [0, -1], [1, 0], [-1, 0], [1, 1]], [0, 0, 1, 0, 5], scale=1.0, method="enumerate"
+    )
+    assert segment.dim == 1
+    assert point_set(segment.vertices) == [(0.0, 0.0), (1.0, 0.0)]
+    assert len(segment.b) == 4  # x + y <= 5 is never active
+    assert segment.contains([0.5, 0.0]) and not segment.contains([0.5, 1e-3]) and not segment.contains([1.1, 0.0])
+    point = polytope_from_halfspaces([[0, -1], [1, 1], [-1, 1], [1, 0]], [0, 1, -1, 5], scale=1.0, method="enumerate")
+    assert point.dim == 0 and point_set(point.vertices) == [(1.0, 0.0)]
+    grid = np.stack(np.meshgrid(np.linspace(0, 2, 21), np.linspace(-1, 1, 21)), -1).reshape(-1, 2)
+    assert point_set(grid[point.contains(grid)]) == [(1.0, 0.0)]
+    lp_point = polytope_from_halfspaces([[0, -1], [1, 1], [-1, 1], [1, 0]], [0, 1, -1, 5], scale=1.0, method="lp")
+    np.testing.assert_array_equal(lp_point.contains(grid), point.contains(grid))
+
+
+def test_empty_polytope_and_method_check():
+    assert polytope_from_halfspaces([[1.0], [-1.0]], [0.0, -1.0], scale=1.0, method="enumerate") is None
+    assert polytope_from_halfspaces([[1.0], [-1.0]], [0.0, -1.0], scale=1.0, method="lp") is None
+    with pytest.raises(gr.InvalidInput):
+        polytope_from_halfspaces([[1.0]], [1.0], scale=1.0, method="simplex")
+
+
+def test_analyze_picks_the_lp_path_when_a_solver_is_named(paper):
+    assert gr.analyze(paper, 3, 0.5).candidates[0].region.method == "enumerate"
+    assert gr.analyze(paper, 3, 0.5, solver="highs").candidates[0].region.method == "lp"
+    assert gr.analyze(paper, 3, 0.5, method="lp").candidates[0].region.method == "lp"
+    assert gr.analyze(paper, 3, 0.5, method="geometric").candidates[0].region.method == "enumerate"
