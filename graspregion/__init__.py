@@ -10,7 +10,7 @@ edge box (:func:`analyze`, :class:`Region`); then find the finger forces at a pl
 from __future__ import annotations
 
 from .exceptions import GraspRegionError, InvalidInput, InvalidPolygon, NotGraspable, SolverError
-from .forces import force_cone, force_residuals, min_norm_forces
+from .forces import ForceBatch, force_cone, force_residuals, min_norm_forces, min_norm_forces_batch
 from .polygon import Polygon
 from .polytope import Polytope
 from .region import Analysis, Candidate, Piece, Region, analyze
@@ -22,6 +22,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Analysis",
     "Candidate",
+    "ForceBatch",
     "GraspRegionError",
     "InvalidInput",
     "InvalidPolygon",
@@ -37,5 +38,6 @@ __all__ = [
     "force_cone",
     "force_residuals",
     "min_norm_forces",
+    "min_norm_forces_batch",
     "screen",
 ]

@@ -12,6 +12,8 @@ external wrench, the ones of least total squared magnitude: a QP through qpsolve
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,14 +21,14 @@ from scipy.optimize import nnls
 
 from . import _validate
 from .cone import span_vectors
-from .exceptions import NotGraspable, SolverError
+from .exceptions import InvalidInput, NotGraspable, SolverError
 from .hyperplanes import boundary_hyperplanes, finger_forces
 from .polygon import Polygon
 from .screening import friction_matrix
-from .solvers import INACCURATE, resolve_qp_solver, solve_lp, solve_qp
+from .solvers import INACCURATE, resolve_qp_solver, run_cvxpy, solve_lp, solve_qp, with_fallbacks
 from .tolerances import FORCE_RTOL, LENGTH_RTOL
 
-__all__ = ["force_cone", "force_residuals", "min_norm_forces"]
+__all__ = ["FORCE_BATCH", "ForceBatch", "force_cone", "force_residuals", "min_norm_forces", "min_norm_forces_batch"]
 
 
 def force_cone(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float) -> NDArray[np.float64]:
@@ -302,3 +304,210 @@ def _polish(
     if stationary and dual_feasible and primal_feasible:
         return polished
     return F
+
+
+@dataclass(frozen=True)
+class ForceBatch:
+    """Result of :func:`min_norm_forces_batch`.
+
+    Attributes
+    ----------
+    forces
+        ``(m, n, 2)`` minimum-norm finger forces, NaN where no forces hold the object.
+    held
+        ``(m,)`` whether forces exist at each placement.
+    solver
+        The QP backend used.
+    """
+
+    forces: NDArray[np.float64]
+    held: NDArray[np.bool_]
+    solver: str
+
+
+def min_norm_forces_batch(
+    polygon: Polygon,
+    edges: Sequence[int],
+    placements: ArrayLike,
+    mu: float,
+    *,
+    wrench: ArrayLike = (0.0, 0.0, 0.0),
+    min_normal: float = 1.0,
+    solver: str | None = None,
+) -> ForceBatch:
+    """:func:`min_norm_forces` at many placements at once.
+
+    The placements are solved in batches of :data:`FORCE_BATCH`: one LP decides which
+    placements have feasible forces (each with its own violation variable, the objective their
+    sum), then one block-diagonal QP through qpsolvers solves all feasible ones, and each block is
+    polished and checked as in :func:`min_norm_forces`. A block whose check fails is re-solved on
+    its own.
+
+    Parameters
+    ----------
+    placements
+        ``(m, n)`` placements on ``edges``.
+    polygon, edges, mu, wrench, min_normal, solver
+        As for :func:`min_norm_forces`.
+
+    Returns
+    -------
+    ForceBatch
+
+    Raises
+    ------
+    SolverError
+        When a backend fails (the LP after every fallback, or the QP on a feasible block).
+    GraspRegionError
+        For invalid inputs, including any placement off its edges.
+    """
+    _validate.check_polygon(polygon)
+    edge_tuple = _validate.check_edges(edges, polygon)
+    rows = np.asarray(placements, dtype=float)
+    if rows.ndim != 2 or rows.shape[1] != len(edge_tuple):
+        raise InvalidInput(f"placements must have shape (m, {len(edge_tuple)}), got {rows.shape}")
+    rows = np.array([_validate.check_placement(row, edge_tuple, polygon) for row in rows]).reshape(rows.shape)
+    friction = _validate.check_mu(mu)
+    load = _validate.check_wrench(wrench)
+    normal = _validate.check_nonnegative("min_normal", min_normal)
+    name = resolve_qp_solver(solver)
+    n = len(edge_tuple)
+    forces = np.full((len(rows), n, 2), np.nan)
+    held = np.zeros(len(rows), dtype=bool)
+    G, h, A, b = _constraints(polygon, edge_tuple, np.zeros(n), friction, load, normal)
+    magnitude = max(normal, float(np.abs(load[:2]).max()), abs(load[2]) / polygon.size, 1e-300)
+    for start in range(0, len(rows), FORCE_BATCH):
+        batch = rows[start : start + FORCE_BATCH]
+        torque = _torque_rows(polygon, edge_tuple, batch)
+        feasible = _feasible_blocks(G, h, A, b, torque, magnitude)
+        index = np.flatnonzero(feasible)
+        if index.size:
+            solved = _solve_blocks(G, h, A, b, torque[index], magnitude, name)
+            for k, block_forces in zip(index, solved, strict=True):
+                if block_forces is None:  # the block failed its check: solve it alone
+                    block_forces = min_norm_forces(
+                        polygon, edge_tuple, batch[k], friction, wrench=load, min_normal=normal, solver=name
+                    ).ravel()
+                forces[start + k] = block_forces.reshape(n, 2)
+                held[start + k] = True
+    return ForceBatch(forces=forces, held=held, solver=name)
+
+
+#: Placements per LP and QP in :func:`min_norm_forces_batch`.
+FORCE_BATCH = 256
+
+
+def _torque_rows(polygon: Polygon, edges: tuple[int, ...], placements: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The torque row of ``A`` (row 2 of :func:`_constraints`) for each placement, ``(m, 2n)``."""
+    points = polygon.contact_points(edges, placements)  # (m, n, 2)
+    return np.stack([-points[..., 1], points[..., 0]], axis=-1).reshape(len(placements), -1) / polygon.size
+
+
+def _feasible_blocks(
+    G: NDArray[np.float64],
+    h: NDArray[np.float64],
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    torque: NDArray[np.float64],
+    magnitude: float,
+) -> NDArray[np.bool_]:
+    """Which blocks have forces meeting every constraint.
+
+    One LP minimises the sum of each block's largest violation; the blocks are independent, so
+    each block's violation is its own minimum.
+    """
+    count = len(torque)
+    padded = np.concatenate([torque, np.repeat(torque[:1], FORCE_BATCH - count, axis=0)])
+
+    def attempt(name: str) -> NDArray[np.float64]:
+        lp = _feasibility_lp(G.shape[0], A.shape[0], G.shape[1], name)
+        lp.G.value, lp.h.value, lp.A.value, lp.b.value, lp.torque.value = (
+            G,
+            h,
+            np.delete(A, 2, axis=0),
+            np.delete(b, 2),
+            padded,
+        )
+        lp.torque_b.value = b[2]
+        run_cvxpy(lp.problem, name)
+        return np.asarray(lp.violation.value, dtype=float)[:count]
+
+    # Simplex suits this LP: most blocks are feasible, so the optimum is highly degenerate.
+    violation, _ = with_fallbacks(None, attempt, prefer="highs")
+    return violation <= FORCE_RTOL * magnitude
+
+
+class _FeasibilityLP:
+    """The batched feasibility LP of :func:`_feasible_blocks`, parametrised by its data."""
+
+    def __init__(self, inequalities: int, equalities: int, width: int) -> None:
+        import cvxpy as cp
+
+        self.G = cp.Parameter((inequalities, width))
+        self.h = cp.Parameter(inequalities)
+        self.A = cp.Parameter((equalities - 1, width))
+        self.b = cp.Parameter(equalities - 1)
+        self.torque = cp.Parameter((FORCE_BATCH, width))
+        self.torque_b = cp.Parameter()
+        forces = cp.Variable((FORCE_BATCH, width))
+        self.violation = cp.Variable(FORCE_BATCH, nonneg=True)
+        column = cp.reshape(self.violation, (FORCE_BATCH, 1), order="C")
+        residual = forces @ self.A.T - np.ones((FORCE_BATCH, 1)) @ cp.reshape(self.b, (1, equalities - 1), order="C")
+        moment = cp.sum(cp.multiply(self.torque, forces), axis=1) - self.torque_b
+        constraints = [
+            forces @ self.G.T - np.ones((FORCE_BATCH, 1)) @ cp.reshape(self.h, (1, inequalities), order="C")
+            <= column @ np.ones((1, inequalities)),
+            cp.abs(residual) <= column @ np.ones((1, equalities - 1)),
+            cp.abs(moment) <= self.violation,
+        ]
+        self.problem = cp.Problem(cp.Minimize(cp.sum(self.violation)), constraints)
+
+
+@cache
+def _feasibility_lp(inequalities: int, equalities: int, width: int, solver: str) -> _FeasibilityLP:
+    del solver  # one compiled problem per backend
+    return _FeasibilityLP(inequalities, equalities, width)
+
+
+def _solve_blocks(
+    G: NDArray[np.float64],
+    h: NDArray[np.float64],
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    torque: NDArray[np.float64],
+    magnitude: float,
+    solver: str,
+) -> list[NDArray[np.float64] | None]:
+    """One block-diagonal QP for feasible blocks; each block polished and checked (None if it fails)."""
+    import scipy.sparse as sparse
+
+    count, width = torque.shape
+    identity = sparse.identity(count, format="csr")
+    constant_A = np.delete(A, 2, axis=0)
+    torque_block = sparse.csr_matrix(
+        (torque.ravel(), (np.repeat(np.arange(count), width), np.arange(count * width))), shape=(count, count * width)
+    )
+    big_A = sparse.vstack([sparse.kron(identity, constant_A), torque_block], format="csc")
+    big_b = np.concatenate([np.tile(np.delete(b, 2), count), np.full(count, b[2])])
+    big_G = sparse.kron(identity, G, format="csc")
+    big_h = np.tile(h, count)
+    solution = solve_qp(
+        2.0 * sparse.identity(count * width, format="csc"),
+        np.zeros(count * width),
+        big_G,
+        big_h,
+        big_A,
+        big_b,
+        solver=solver,
+    )
+    if solution.x is None:
+        raise SolverError(solver, solution.raw_status, "on a batch of QPs that all have feasible forces")
+    results: list[NDArray[np.float64] | None] = []
+    for k, block in enumerate(solution.x.reshape(count, width)):
+        A_k = A.copy()
+        A_k[2] = torque[k]
+        F = _polish(block, G, h, A_k, b, magnitude)
+        scale = max(magnitude, float(np.abs(F).max()))
+        violation = max(float(np.max(G @ F - h, initial=0.0)), float(np.max(np.abs(A_k @ F - b))))
+        results.append(F if violation <= FORCE_RTOL * scale else None)
+    return results

@@ -24,7 +24,7 @@ from matplotlib.patches import Rectangle
 from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import InvalidInput, NotGraspable
-from .forces import force_cone, min_norm_forces
+from .forces import force_cone, min_norm_forces, min_norm_forces_batch
 from .polygon import Polygon
 from .region import Analysis, Candidate, Region
 
@@ -555,7 +555,7 @@ def plot_force_map(
 ) -> dict[str, Any]:
     """Heat map of the minimum-norm grip over a 2-finger region.
 
-    Each cell shows ``|F| = sqrt(sum_i |f_i|^2)`` of :func:`graspregion.min_norm_forces` at the
+    Each cell shows ``|F| = sqrt(sum_i |f_i|^2)`` of :func:`graspregion.min_norm_forces_batch` at the
     cell's centre, with ``wrench`` and ``min_normal``; cells where no such forces exist are left
     blank. Without a wrench only placements in the region can hold; with one (gravity, say),
     placements outside it may too.
@@ -582,12 +582,10 @@ def plot_force_map(
         if loaded
         else np.asarray(region.contains(grid.reshape(-1, 2))).reshape(resolution, resolution)
     )
-    for j, i in zip(*np.nonzero(candidates), strict=True):
-        try:
-            forces = min_norm_forces(polygon, candidate.edges, grid[j, i], mu, wrench=wrench, min_normal=min_normal)
-        except NotGraspable:
-            continue
-        values[j, i] = float(np.linalg.norm(forces))
+    cells = np.nonzero(candidates)
+    if cells[0].size:
+        batch = min_norm_forces_batch(polygon, candidate.edges, grid[cells], mu, wrench=wrench, min_normal=min_normal)
+        values[cells] = np.where(batch.held, np.linalg.norm(batch.forces.reshape(len(batch.held), -1), axis=1), np.nan)
     edges_x = np.linspace(0, L[0], resolution + 1)
     edges_y = np.linspace(0, L[1], resolution + 1)
     mesh = ax.pcolormesh(edges_x, edges_y, np.ma.masked_invalid(values), cmap="viridis", shading="flat")

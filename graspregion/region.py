@@ -33,6 +33,9 @@ from .tolerances import LENGTH_RTOL
 
 __all__ = ["Analysis", "Candidate", "Piece", "Region", "analyze"]
 
+# Placements per chunk in Region.contains: bounds the (chunk, J) distance array to a few MB.
+_CONTAINS_CHUNK = 1 << 16
+
 
 @dataclass(frozen=True, eq=False)
 class Piece(Polytope):
@@ -168,13 +171,33 @@ class Region:
         x = np.asarray(points, dtype=float)
         if x.ndim not in (1, 2) or x.shape[-1] != self.fingers:
             raise InvalidInput(f"points must have shape ({self.fingers},) or (m, {self.fingers}), got {x.shape}")
-        in_box = np.all((x >= -self._tol) & (x <= self._lengths + self._tol), axis=-1)
-        if self._A.shape[1] == 0:
-            inside = np.zeros(x.shape[:-1], dtype=bool)
-        else:
-            distances = self.signed_distances(x)
-            inside = in_box & (distances.min(axis=-1) <= self._tol) & (distances.max(axis=-1) >= -self._tol)
-        return bool(inside) if x.ndim == 1 else inside
+        rows = x.reshape(-1, self.fingers)
+        inside = np.zeros(len(rows), dtype=bool)
+        if self._A.shape[1]:
+            for start in range(0, len(rows), _CONTAINS_CHUNK):
+                inside[start : start + _CONTAINS_CHUNK] = self._contains_chunk(rows[start : start + _CONTAINS_CHUNK])
+        return bool(inside[0]) if x.ndim == 1 else inside
+
+    def _contains_chunk(self, rows: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """The sign test on contiguous coordinate columns, with running min and max over hyperplanes.
+
+        Column-wise arithmetic is several times faster than reducing an ``(m, J)`` array along its
+        short axis.
+        """
+        columns = np.ascontiguousarray(rows.T)
+        inside = np.ones(len(rows), dtype=bool)
+        for column, length in zip(columns, self._lengths, strict=True):
+            inside &= column >= -self._tol
+            inside &= column <= length + self._tol
+        lowest = np.full(len(rows), np.inf)
+        highest = np.full(len(rows), -np.inf)
+        for j in range(self._unit_A.shape[1]):
+            distance = np.full(len(rows), self._unit_b[j])
+            for column, coefficient in zip(columns, self._unit_A[:, j], strict=True):
+                distance += coefficient * column
+            np.minimum(lowest, distance, out=lowest)
+            np.maximum(highest, distance, out=highest)
+        return inside & (lowest <= self._tol) & (highest >= -self._tol)
 
     @cached_property
     def failing_sets(self) -> tuple[Polytope | None, Polytope | None]:

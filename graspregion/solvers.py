@@ -249,8 +249,13 @@ def solve_lp(
     return replace(solution, fallbacks=failures) if failures else solution
 
 
-def with_fallbacks(solver: str | None, attempt: Callable[[str], T]) -> tuple[T, tuple[tuple[str, str], ...]]:
+def with_fallbacks(
+    solver: str | None, attempt: Callable[[str], T], *, prefer: str = DEFAULT_LP_SOLVER
+) -> tuple[T, tuple[tuple[str, str], ...]]:
     """Run ``attempt(name)`` with the pinned LP solver, or along the fallback chain when unpinned.
+
+    Unpinned, ``prefer`` (default :data:`DEFAULT_LP_SOLVER`) is tried first, then
+    :data:`LP_FALLBACKS` in order.
 
     Returns
     -------
@@ -264,9 +269,10 @@ def with_fallbacks(solver: str | None, attempt: Callable[[str], T]) -> tuple[T, 
     if solver is not None:
         return attempt(resolve_lp_solver(solver)), ()
     installed = available_lp_solvers()
-    chain = [DEFAULT_LP_SOLVER] + [name for name in LP_FALLBACKS if name in installed and name != DEFAULT_LP_SOLVER]
+    first = prefer if prefer in installed else DEFAULT_LP_SOLVER
+    chain = [first] + [name for name in (DEFAULT_LP_SOLVER, *LP_FALLBACKS) if name in installed and name != first]
     failures: list[SolverError] = []
-    for name in chain:
+    for name in dict.fromkeys(chain):
         try:
             result = attempt(name)
         except SolverError as exn:

@@ -93,3 +93,45 @@ def test_analyze_picks_the_lp_path_when_a_solver_is_named(paper):
     assert gr.analyze(paper, 3, 0.5, solver="highs").candidates[0].region.method == "lp"
     assert gr.analyze(paper, 3, 0.5, method="lp").candidates[0].region.method == "lp"
     assert gr.analyze(paper, 3, 0.5, method="geometric").candidates[0].region.method == "enumerate"
+
+
+def test_contains_in_chunks_equals_the_direct_sign_test(paper, rng):
+    import graspregion.region as region_module
+
+    region = gr.analyze(paper, 3, 0.5).candidate((0, 1, 3)).region
+    points = rng.uniform(-0.5, 1.1, size=(200_003, 3)) * region.lengths  # not a multiple of the chunk
+    g = points @ region.A + region.b
+    in_box = np.all((points >= 0) & (points <= region.lengths), axis=1)
+    expected = in_box & ~(np.all(g > 0, axis=1) | np.all(g < 0, axis=1))
+    assert len(points) > 3 * region_module._CONTAINS_CHUNK
+    np.testing.assert_array_equal(region.contains(points), expected)
+
+
+@pytest.mark.parametrize("wrench", [(0.0, 0.0, 0.0), "gravity"])
+def test_batched_forces_equal_one_at_a_time(paper, rng, wrench):
+    from graspregion.forces import FORCE_BATCH
+
+    if wrench == "gravity":
+        wrench = (0.0, -1.0, -paper.centroid[0])
+    region = gr.analyze(paper, 3, 0.5).candidate((0, 1, 3)).region
+    placements = rng.uniform(0, region.lengths, size=(FORCE_BATCH + 37, 3))
+    batch = gr.min_norm_forces_batch(paper, (0, 1, 3), placements, 0.5, wrench=wrench, min_normal=0.5)
+    assert batch.forces.shape == (len(placements), 3, 2)
+    assert 0 < batch.held.sum() < len(placements)
+    for k in range(0, len(placements), 7):
+        try:
+            single = gr.min_norm_forces(paper, (0, 1, 3), placements[k], 0.5, wrench=wrench, min_normal=0.5)
+        except gr.NotGraspable:
+            assert not batch.held[k] and np.isnan(batch.forces[k]).all()
+            continue
+        assert batch.held[k]
+        np.testing.assert_allclose(batch.forces[k], single, atol=1e-9 * np.abs(single).max())
+
+
+def test_batched_forces_validate_their_input(paper):
+    with pytest.raises(gr.InvalidInput, match="shape"):
+        gr.min_norm_forces_batch(paper, (0, 1, 3), [[1.0, 2.0]], 0.5)
+    with pytest.raises(gr.InvalidInput, match="outside edge"):
+        gr.min_norm_forces_batch(paper, (0, 1, 3), [[1.0, 2.0, 1.0], [9.0, 1.0, 1.0]], 0.5)
+    empty = gr.min_norm_forces_batch(paper, (0, 1, 3), np.zeros((0, 3)), 0.5)
+    assert empty.forces.shape == (0, 3, 2) and empty.held.shape == (0,)
