@@ -119,7 +119,7 @@ def available_lp_solvers() -> tuple[str, ...]:
     """Lower-case names of the installed cvxpy solvers that can solve LPs."""
     import cvxpy
 
-    mixed_integer_only = {"ECOS_BB"}
+    mixed_integer_only = {"ECOS_BB", "GLPK_MI"}
     return tuple(sorted(s.lower() for s in cvxpy.installed_solvers() if s not in mixed_integer_only))
 
 
