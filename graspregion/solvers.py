@@ -63,6 +63,12 @@ _LP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
     "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
+    # At their defaults (1e-7 absolute, 1e-6 relative) CVXOPT's and ECOS's optima were off by
+    # ~2e-7 relative on redundancy LPs: not accurate enough for decisions at LP_RTOL = 1e-7.
+    "cvxopt": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
+    "ecos": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
+    "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
+    # PIQP at 1e-9 or tighter hits its iteration limit on piece LPs; its defaults pass the checks.
 }
 _QP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
@@ -182,12 +188,16 @@ class _CachedLP:
         self.b_ub: Any = None
         self.A_eq: Any = None
         self.b_eq: Any = None
+        self.inequality: Any = None
+        self.equality: Any = None
         if m_ub:
             self.A_ub, self.b_ub = cp.Parameter((m_ub, n)), cp.Parameter(m_ub)
-            constraints.append(self.A_ub @ self.x <= self.b_ub)
+            self.inequality = self.A_ub @ self.x <= self.b_ub
+            constraints.append(self.inequality)
         if m_eq:
             self.A_eq, self.b_eq = cp.Parameter((m_eq, n)), cp.Parameter(m_eq)
-            constraints.append(self.A_eq @ self.x == self.b_eq)
+            self.equality = self.A_eq @ self.x == self.b_eq
+            constraints.append(self.equality)
         self.problem = cp.Problem(cp.Minimize(self.c @ self.x), constraints)
 
 
@@ -342,7 +352,36 @@ def _solve_lp_with(
     magnitude = 1.0 + max(float(np.max(np.abs(b_ub_), initial=0.0)), float(np.max(np.abs(b_eq_), initial=0.0)))
     if residual > _LP_RESIDUAL_RTOL * magnitude:
         raise SolverError(name, INACCURATE, f"reported optimal with primal residual {residual:.3g}")
+    gap = _duality_gap(lp, c, A_ub_, b_ub_, A_eq_, b_eq_, x)
+    if gap is not None and gap > _LP_RESIDUAL_RTOL * (magnitude + abs(float(c @ x))):
+        raise SolverError(name, INACCURATE, f"reported optimal with a duality gap or dual residual of {gap:.3g}")
     return LPSolution(x=x, objective=float(c @ x), solver=name, solve_time=elapsed)
+
+
+def _duality_gap(
+    lp: _CachedLP,
+    c: NDArray[np.float64],
+    A_ub: NDArray[np.float64],
+    b_ub: NDArray[np.float64],
+    A_eq: NDArray[np.float64],
+    b_eq: NDArray[np.float64],
+    x: NDArray[np.float64],
+) -> float | None:
+    """The larger of the duality gap and the dual residual, from the backend's multipliers.
+
+    For ``min c x  s.t.  A_ub x <= b_ub (y >= 0),  A_eq x = b_eq (z)`` an optimum has
+    ``c + A_ub' y + A_eq' z = 0`` and ``c x + b_ub y + b_eq z = 0``. None when the backend gives
+    no multipliers.
+    """
+    y = np.zeros(len(b_ub)) if lp.inequality is None else lp.inequality.dual_value
+    z = np.zeros(len(b_eq)) if lp.equality is None else lp.equality.dual_value
+    if y is None or z is None:
+        return None
+    y = np.maximum(np.asarray(y, dtype=float).reshape(-1), 0.0)
+    z = np.asarray(z, dtype=float).reshape(-1)
+    dual_residual = float(np.max(np.abs(c + A_ub.T @ y + A_eq.T @ z), initial=0.0))
+    gap = abs(float(c @ x + b_ub @ y + b_eq @ z))
+    return max(dual_residual, gap)
 
 
 # ------------------------------------------------------------------------------------------ QP

@@ -15,6 +15,7 @@ KNOWN_QUIRKS = {
     "osqp": "first-order (ADMM): does not converge on the narrow-wedge redundancy LPs of the paper's 3-finger pieces",
     "proxqp": "a QP method: on some degenerate LPs (P = 0) it reports 'infeasible' for a feasible problem",
     "cvxopt": "interior point without presolve: fails ('solver_error') on some degenerate region LPs",
+    "daqp": "solves LPs by proximal iterations: on piece LPs its duality gap (~1e-6) fails graspregion's check",
 }
 
 

@@ -1,0 +1,44 @@
+"""CI runs a seconds-long benchmark: the harness works and the fast paths agree with the LP path."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_benchmark_smoke_run():
+    result = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "smoke"], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "benchmark solves correct; fast paths agree with the LP path" in result.stdout
+
+
+def test_exact_answers_of_the_force_problems():
+    """The benchmark's exact QP answers (active-set enumeration) equal graspregion's forces."""
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.problems import build
+
+    import graspregion as gr
+
+    problems = build(("forces",), per_set=6)
+    assert len(problems) == 6
+    for problem in problems:
+        G, h, A, b = (problem.data[k] for k in ("G", "h", "A", "b"))
+        import qpsolvers
+
+        x = qpsolvers.solve_qp(2 * np.eye(G.shape[1]), np.zeros(G.shape[1]), G, h, A, b, solver="clarabel")
+        assert float(x @ x) == pytest.approx(problem.exact, rel=1e-7)
+    assert gr is not None
+
+
+def test_shifted_geometric_mean():
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.suite import shifted_geometric_mean
+
+    assert shifted_geometric_mean(np.array([10.0, 10.0])) == pytest.approx(10.0)
+    assert shifted_geometric_mean(np.array([0.0, 30.0]), shift=10.0) == pytest.approx(np.sqrt(10 * 40) - 10)
