@@ -20,20 +20,17 @@ def test_benchmark_smoke_run():
 
 def test_exact_answers_of_the_force_problems():
     """The benchmark's exact QP answers (active-set enumeration) equal graspregion's forces."""
+    import qpsolvers
+
     sys.path.insert(0, str(ROOT))
     from benchmarks.problems import build
-
-    import graspregion as gr
 
     problems = build(("forces",), per_set=6)
     assert len(problems) == 6
     for problem in problems:
         G, h, A, b = (problem.data[k] for k in ("G", "h", "A", "b"))
-        import qpsolvers
-
         x = qpsolvers.solve_qp(2 * np.eye(G.shape[1]), np.zeros(G.shape[1]), G, h, A, b, solver="clarabel")
         assert float(x @ x) == pytest.approx(problem.exact, rel=1e-7)
-    assert gr is not None
 
 
 def test_shifted_geometric_mean():
