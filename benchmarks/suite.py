@@ -228,3 +228,32 @@ def _plots(rows: list[dict[str, object]], directory: Path) -> None:
     axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     figure.savefig(directory / "solvers_scaling.png", dpi=110)
     plt.close(figure)
+
+
+def compact_tables(rows: list[dict[str, object]]) -> str:
+    """Backends against problem sets, each cell "correct % / shifted geometric mean (us)"."""
+    table = summarise(rows)
+    out = []
+    for family, sets in (("LP", LP_SETS), ("QP", QP_SETS)):
+        present = [s for s in sets if any(t["set"] == s for t in table)]
+        if not present:
+            continue
+        backends = sorted({str(t["backend"]) for t in table if t["set"] in present})
+        cells = {(str(t["set"]), str(t["backend"])): t for t in table}
+
+        def key(name: str, present: list[str] = present, cells: dict = cells) -> tuple[float, float]:
+            mine = [cells[(s, name)] for s in present if (s, name) in cells]
+            return (
+                -float(np.mean([float(t["correct"]) for t in mine])),
+                float(np.mean([float(t["sgm_us"]) for t in mine])),
+            )
+
+        out += [f"| {family} backend | " + " | ".join(present) + " |", "| --- |" + " --- |" * len(present)]
+        for name in sorted(backends, key=key):
+            row = []
+            for s in present:
+                t = cells.get((s, name))
+                row.append("-" if t is None else f"{100 * float(t['correct']):.0f}% / {float(t['sgm_us']):.0f}")
+            out.append(f"| {name} | " + " | ".join(row) + " |")
+        out.append("")
+    return "\n".join(out)

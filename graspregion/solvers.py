@@ -63,9 +63,10 @@ _LP_OPTIONS: dict[str, dict[str, Any]] = {
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
     "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
-    # At their defaults (1e-7 absolute, 1e-6 relative) CVXOPT's and ECOS's optima were off by
-    # ~2e-7 relative on redundancy LPs: not accurate enough for decisions at LP_RTOL = 1e-7.
-    "cvxopt": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
+    # ECOS at its defaults (1e-8 / 1e-8) is accurate enough here, and stays so at 1e-10. CVXOPT is
+    # left at its defaults: tightened to 1e-9 it fails half the screening LPs, while at its
+    # defaults ~8% of redundancy optima are off by ~2e-7, which solve_lp's duality-gap check
+    # turns into a SolverError rather than a wrong answer.
     "ecos": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
     "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
     # PIQP at 1e-9 or tighter hits its iteration limit on piece LPs; its defaults pass the checks.
