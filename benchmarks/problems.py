@@ -91,7 +91,7 @@ def build(sets: tuple[str, ...] = SETS, per_set: int = 120, seed: int = 0) -> li
         label = f"{name}-n{fingers}-mu{mu}"
         if "screening" in sets:
             problems += _screening(polygon, label, fingers, mu, quota, rng)
-        candidates = gr.analyze(polygon, fingers, mu).candidates
+        candidates = list(gr.analyze(polygon, fingers, mu).candidates)
         rng.shuffle(candidates)
         if "membership" in sets:
             problems += _membership(polygon, label, candidates, quota, rng)

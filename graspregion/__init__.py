@@ -9,7 +9,15 @@ edge box (:func:`analyze`, :class:`Region`); then find the finger forces at a pl
 
 from __future__ import annotations
 
-from .exceptions import GraspRegionError, InvalidInput, InvalidPolygon, NotGraspable, SolverError
+from .exceptions import (
+    GraspRegionError,
+    InvalidInput,
+    InvalidPolygon,
+    NotGraspable,
+    RequestTooLarge,
+    SolverError,
+    SolverFallbackWarning,
+)
 from .forces import ForceBatch, force_cone, force_residuals, min_norm_forces, min_norm_forces_batch
 from .polygon import Polygon
 from .polytope import Polytope
@@ -31,7 +39,9 @@ __all__ = [
     "Polygon",
     "Polytope",
     "Region",
+    "RequestTooLarge",
     "SolverError",
+    "SolverFallbackWarning",
     "analyze",
     "available_lp_solvers",
     "available_qp_solvers",

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import InvalidInput
 from .polygon import Polygon
-from .tolerances import LENGTH_RTOL
+from .tolerances import LENGTH_RTOL, MU_MAX
 
 
 def check_polygon(polygon: object) -> Polygon:
@@ -21,7 +21,13 @@ def check_polygon(polygon: object) -> Polygon:
 
 
 def check_mu(mu: object) -> float:
-    return check_nonnegative("mu", mu)
+    value = check_nonnegative("mu", mu)
+    if value > MU_MAX:
+        raise InvalidInput(
+            f"mu = {value:g} is above {MU_MAX:g}: the friction cones are half-planes to within "
+            f"{1 / MU_MAX:g} rad, and which forces balance would be decided by rounding"
+        )
+    return value
 
 
 def check_fingers(fingers: object, polygon: Polygon) -> int:

@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -50,6 +51,16 @@ def _number_list(kind: type, what: str) -> Callable[[str], list[Any]]:
     return parse
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
 def _finite_float(text: str) -> float:
     try:
         value = float(text)
@@ -76,6 +87,12 @@ def _build_parser() -> argparse.ArgumentParser:
     analyze_cmd.add_argument("--json", metavar="PATH", help="write the full result as JSON to PATH, or - for stdout")
     analyze_cmd.add_argument(
         "--plot", metavar="OUT", help="write a figure of the object and each region (png, pdf, svg)"
+    )
+    analyze_cmd.add_argument(
+        "--limit",
+        type=_positive_int,
+        default=200,
+        help="list at most this many candidates (and rejected combinations) in the table and JSON (default 200)",
     )
     analyze_cmd.set_defaults(run=_analyze)
 
@@ -123,7 +140,7 @@ def _analyze(args: argparse.Namespace) -> int:
     analysis = analyze(polygon, args.fingers, mu, solver=args.solver)
     if args.plot:
         _write_plot(args.plot, lambda plot: plot.plot_analysis(analysis)["figure"])
-    data = analysis_to_dict(analysis, solver=args.solver or "clarabel") if args.json else None
+    data = analysis_to_dict(analysis, solver=args.solver or "clarabel", limit=args.limit) if args.json else None
     if args.json == "-":
         json.dump(data, sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
@@ -132,9 +149,9 @@ def _analyze(args: argparse.Namespace) -> int:
     total = len(analysis.candidates) + len(analysis.rejected)
     shape = f"{polygon.num_edges} edges, {orientation}, area {polygon.area:.6g}"
     print(f"polygon: {shape}; mu = {mu:g}; {analysis.fingers} fingers")
-    print(f"{len(analysis.candidates)} of {total} edge combinations pass force screening")
+    print(f"{len(analysis.candidates):,} of {total:,} edge combinations pass force screening")
     rows = []
-    for candidate in analysis.candidates:
+    for candidate in analysis.candidates[: args.limit]:
         region = candidate.region
         rows.append(
             (
@@ -147,8 +164,12 @@ def _analyze(args: argparse.Namespace) -> int:
         )
     if rows:
         print(format_table(["edges", "J", "volume", "box volume", "fill"], rows))
+    if len(analysis.candidates) > args.limit:
+        print(f"  ... showing the first {args.limit:,} of {len(analysis.candidates):,} candidates (see --limit)")
     if analysis.rejected:
-        print("rejected: " + " ".join(",".join(map(str, e)) for e in analysis.rejected))
+        listed = " ".join(",".join(map(str, e)) for e in analysis.rejected[: args.limit])
+        more = f" ... and {len(analysis.rejected) - args.limit:,} more" if len(analysis.rejected) > args.limit else ""
+        print(f"rejected: {listed}{more}")
     if args.json:
         write_json(data, args.json)
         print(f"wrote {args.json}")
@@ -267,8 +288,13 @@ def _check_directory(path: str) -> None:
         raise InvalidInput(f"--plot-dir {path}: its parent directory does not exist")
 
 
+def _one_line_warning(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+    print(f"warning: {str(message).strip().splitlines()[0]}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    warnings.showwarning = _one_line_warning
     parser = _build_parser()
     try:
         args = parser.parse_args(argv)

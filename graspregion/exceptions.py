@@ -11,7 +11,9 @@ __all__ = [
     "InvalidInput",
     "InvalidPolygon",
     "NotGraspable",
+    "RequestTooLarge",
     "SolverError",
+    "SolverFallbackWarning",
 ]
 
 
@@ -23,12 +25,20 @@ class InvalidInput(GraspRegionError):
     """An argument is malformed or out of range (finger count, mu, edges, placement, solver)."""
 
 
+class RequestTooLarge(InvalidInput):
+    """The request is too large to compute in reasonable time and memory (refused up front)."""
+
+
 class InvalidPolygon(InvalidInput):
     """The vertices do not describe a simple polygon with positive area."""
 
 
 class NotGraspable(GraspRegionError):
     """No finger forces satisfy the requested conditions at this placement."""
+
+
+class SolverFallbackWarning(UserWarning):
+    """A backend failed and another one answered instead (the caller had not pinned a solver)."""
 
 
 class SolverError(GraspRegionError):

@@ -25,7 +25,17 @@ from .exceptions import InvalidInput, NotGraspable, SolverError
 from .hyperplanes import boundary_hyperplanes, finger_forces
 from .polygon import Polygon
 from .screening import friction_matrix
-from .solvers import INACCURATE, resolve_qp_solver, run_cvxpy, solve_lp, solve_qp, with_fallbacks
+from .solvers import (
+    INACCURATE,
+    QP_FALLBACKS,
+    available_qp_solvers,
+    note_fallback,
+    resolve_qp_solver,
+    run_cvxpy,
+    solve_lp,
+    solve_qp,
+    with_fallbacks,
+)
 from .tolerances import FORCE_RTOL, LENGTH_RTOL
 
 __all__ = ["FORCE_BATCH", "ForceBatch", "force_cone", "force_residuals", "min_norm_forces", "min_norm_forces_batch"]
@@ -123,8 +133,13 @@ def _constraints(
     tangents = polygon.edge_directions[index]
     size = polygon.size
 
-    A_rows = [np.tile(np.eye(2), n), np.column_stack([-points[:, 1], points[:, 0]]).reshape(1, -1) / size]
-    b_values: list[NDArray[np.float64]] = [-wrench[:2], np.array([-wrench[2] / size])]
+    # Torque balance about the reference point c, equivalent to eq. 3's about the origin:
+    # sum (r_i - c) x f_i + (tau - c x w) = 0, given sum f_i = -w.
+    c = polygon.reference_point
+    arms = points - c
+    torque_about_c = wrench[2] - (c[0] * wrench[1] - c[1] * wrench[0])
+    A_rows = [np.tile(np.eye(2), n), np.column_stack([-arms[:, 1], arms[:, 0]]).reshape(1, -1) / size]
+    b_values: list[NDArray[np.float64]] = [-wrench[:2], np.array([-torque_about_c / size])]
     G_rows, h_values = [], []
     for i in range(n):
         block = slice(2 * i, 2 * i + 2)
@@ -162,7 +177,9 @@ def force_residuals(
     Returns
     -------
     ``{"force": ..., "torque": ..., "friction": ..., "normal": ...}``: the largest violation of
-    force balance, of torque balance (divided by the object's size), of the friction cones, and of
+    force balance, of torque balance (about :attr:`Polygon.reference_point`, which equals the
+    balance about the origin once forces balance, divided by the object's size), of the friction
+    cones, and of
     the minimum normal force. All are zero for forces that hold the object exactly.
     """
     edge_tuple = tuple(int(e) for e in edges)
@@ -251,20 +268,33 @@ def min_norm_forces(
     G, h, A, b = _constraints(polygon, edge_tuple, placement, friction, load, normal)
     magnitude = max(normal, float(np.abs(load[:2]).max()), abs(load[2]) / polygon.size, 1e-300)
 
-    solution = solve_qp(2.0 * np.eye(2 * n), np.zeros(2 * n), G, h, A, b, solver=name)
-    if solution.x is None:
-        if not _feasible(G, h, A, b, magnitude):
-            raise NotGraspable(
-                f"no finger forces on edges {edge_tuple} at l = {placement.tolist()} hold the object "
-                f"with mu = {friction:g}, normal force >= {normal:g} and wrench {load.tolist()}"
-            )
-        raise SolverError(name, solution.raw_status, "on a QP that has feasible forces")
-    F = _polish(solution.x, G, h, A, b, magnitude)
-    scale = max(magnitude, float(np.abs(F).max()))
-    violation = max(float(np.max(G @ F - h, initial=0.0)), float(np.max(np.abs(A @ F - b))))
-    if violation > FORCE_RTOL * scale:
-        raise SolverError(name, INACCURATE, f"constraint residual {violation:.3g} exceeds {FORCE_RTOL:g} relative")
-    return F.reshape(n, 2)
+    chain = (
+        [name]
+        if solver is not None
+        else [name, *(s for s in QP_FALLBACKS if s in available_qp_solvers() and s != name)]
+    )
+    failures: list[tuple[str, str]] = []
+    for backend in chain:
+        solution = solve_qp(2.0 * np.eye(2 * n), np.zeros(2 * n), G, h, A, b, solver=backend)
+        if solution.x is None:
+            if not failures and not _feasible(G, h, A, b, magnitude):
+                raise NotGraspable(
+                    f"no finger forces on edges {edge_tuple} at l = {placement.tolist()} hold the object "
+                    f"with mu = {friction:g}, normal force >= {normal:g} and wrench {load.tolist()}"
+                )
+            failures.append((backend, solution.raw_status))
+            continue
+        F = _polish(solution.x, G, h, A, b, magnitude)
+        scale = max(magnitude, float(np.abs(F).max()))
+        violation = max(float(np.max(G @ F - h, initial=0.0)), float(np.max(np.abs(A @ F - b))))
+        if violation > FORCE_RTOL * scale:
+            failures.append((backend, f"{INACCURATE} (residual {violation:.3g})"))
+            continue
+        if failures:
+            note_fallback("minimum-norm force QP", tuple(failures), backend)
+        return F.reshape(n, 2)
+    attempts = "; ".join(f"{s}: {status}" for s, status in failures)
+    raise SolverError(failures[0][0], failures[0][1], f"on a QP that has feasible forces (tried {attempts})")
 
 
 def _feasible(
@@ -382,12 +412,20 @@ def min_norm_forces_batch(
         feasible = _feasible_blocks(G, h, A, b, torque, magnitude)
         index = np.flatnonzero(feasible)
         if index.size:
-            solved = _solve_blocks(G, h, A, b, torque[index], magnitude, name)
+            try:
+                solved = _solve_blocks(G, h, A, b, torque[index], magnitude, name)
+            except SolverError:
+                if solver is not None:
+                    raise
+                solved = [None] * len(index)  # each block alone, with the fallback chain
             for k, block_forces in zip(index, solved, strict=True):
                 if block_forces is None:  # the block failed its check: solve it alone
-                    block_forces = min_norm_forces(
-                        polygon, edge_tuple, batch[k], friction, wrench=load, min_normal=normal, solver=name
-                    ).ravel()
+                    try:
+                        block_forces = min_norm_forces(
+                            polygon, edge_tuple, batch[k], friction, wrench=load, min_normal=normal, solver=solver
+                        ).ravel()
+                    except NotGraspable:  # feasible only within the batch LP's tolerance
+                        continue
                 forces[start + k] = block_forces.reshape(n, 2)
                 held[start + k] = True
     return ForceBatch(forces=forces, held=held, solver=name)
@@ -399,8 +437,8 @@ FORCE_BATCH = 256
 
 def _torque_rows(polygon: Polygon, edges: tuple[int, ...], placements: NDArray[np.float64]) -> NDArray[np.float64]:
     """The torque row of ``A`` (row 2 of :func:`_constraints`) for each placement, ``(m, 2n)``."""
-    points = polygon.contact_points(edges, placements)  # (m, n, 2)
-    return np.stack([-points[..., 1], points[..., 0]], axis=-1).reshape(len(placements), -1) / polygon.size
+    arms = polygon.contact_points(edges, placements) - polygon.reference_point  # (m, n, 2)
+    return np.stack([-arms[..., 1], arms[..., 0]], axis=-1).reshape(len(placements), -1) / polygon.size
 
 
 def _feasible_blocks(

@@ -58,5 +58,9 @@ def boundary_hyperplanes(
     index = list(edges)
     forces = finger_forces(polygon, edges, mu, np.asarray(H, dtype=float).reshape(2 * len(index), -1))
     A = cross2(polygon.edge_directions[index][None, :, :], forces).T
-    b = cross2(polygon.edge_starts[index][None, :, :], forces).sum(axis=1)
+    # A span vector's forces sum to zero, so their moment is the same about every point: taken
+    # about the polygon's reference point it equals eq. 16's moment about the origin, without the
+    # cancellation that an object far from the origin would cause.
+    arms = polygon.edge_starts[index] - polygon.reference_point
+    b = cross2(arms[None, :, :], forces).sum(axis=1)
     return A, b

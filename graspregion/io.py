@@ -136,15 +136,17 @@ def _array(values: np.ndarray) -> Any:
     return np.asarray(values, dtype=float).tolist()
 
 
-def analysis_to_dict(analysis: Analysis, *, solver: str | None = None) -> dict[str, Any]:
-    """The full result of an analysis, as JSON-ready data.
+def analysis_to_dict(analysis: Analysis, *, solver: str | None = None, limit: int | None = None) -> dict[str, Any]:
+    """The result of an analysis, as JSON-ready data.
 
-    Every candidate's span vectors, hyperplanes, volume and pieces (with vertices) are included,
-    which builds every region.
+    Each listed candidate's span vectors, hyperplanes, volume and pieces (with vertices) are
+    included, which builds its region. ``limit`` lists only the first that many candidates and
+    rejected combinations; ``candidate_count``, ``rejected_count`` and ``truncated`` say so.
     """
     polygon = analysis.polygon
     candidates = []
-    for candidate in analysis.candidates:
+    shown = analysis.candidates if limit is None else analysis.candidates[:limit]
+    for candidate in shown:
         region = candidate.region
         candidates.append(
             {
@@ -191,8 +193,11 @@ def analysis_to_dict(analysis: Analysis, *, solver: str | None = None) -> dict[s
                 for i in range(polygon.num_edges)
             ],
         },
+        "candidate_count": len(analysis.candidates),
+        "rejected_count": len(analysis.rejected),
+        "truncated": limit is not None and max(len(analysis.candidates), len(analysis.rejected)) > limit,
         "candidates": candidates,
-        "rejected": [list(edges) for edges in analysis.rejected],
+        "rejected": [list(edges) for edges in (analysis.rejected if limit is None else analysis.rejected[:limit])],
     }
 
 

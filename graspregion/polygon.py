@@ -53,7 +53,8 @@ class Polygon:
 
     def __init__(self, vertices: ArrayLike) -> None:
         points = _as_vertex_array(vertices)
-        size = float(np.max(np.linalg.norm(points - points.mean(axis=0), axis=1)))
+        mean = points.mean(axis=0)
+        size = float(np.max(np.linalg.norm(points - mean, axis=1)))
         edge_vectors = np.roll(points, -1, axis=0) - points
         lengths = np.linalg.norm(edge_vectors, axis=1)
         _check_edge_lengths(lengths, size)
@@ -74,6 +75,7 @@ class Polygon:
         self._normals = _readonly(normals)
         self._signed_area = signed_area
         self._size = size
+        self._reference = _readonly(mean)
 
     # ----------------------------------------------------------------------------- per edge
     @property
@@ -133,6 +135,15 @@ class Polygon:
         under rotation and translation and scales with the object.
         """
         return self._size
+
+    @property
+    def reference_point(self) -> NDArray[np.float64]:
+        """The vertices' mean: the point torques are computed about internally.
+
+        Moments about the origin (the paper's frame) and about this point agree for balanced
+        forces; computing them here keeps them exact when the object is far from the origin.
+        """
+        return self._reference
 
     def friction_edges(self, mu: float) -> NDArray[np.float64]:
         """Friction-cone edge directions of every edge.

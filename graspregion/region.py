@@ -16,22 +16,25 @@ hyperplane and the volume exact (box minus the two failing polytopes).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
+from ._combinations import ComplementCombinations
 from .cone import span_vectors
 from .exceptions import InvalidInput
 from .hyperplanes import boundary_hyperplanes
 from .polygon import Polygon
 from .polytope import POLYTOPE_METHODS, Polytope, polytope_from_halfspaces
-from .screening import friction_matrix, screen
+from .screening import EdgeCombinations, friction_matrix, screen
 from .tolerances import LENGTH_RTOL
 
-__all__ = ["Analysis", "Candidate", "Piece", "Region", "analyze"]
+__all__ = ["Analysis", "Candidate", "CandidateList", "Piece", "Region", "analyze"]
 
 # Placements per chunk in Region.contains: bounds the (chunk, J) distance array to a few MB.
 _CONTAINS_CHUNK = 1 << 16
@@ -368,6 +371,54 @@ class Candidate:
         )
 
 
+class CandidateList(Sequence[Candidate]):
+    """The candidates of an analysis, in edge order, made when first looked at.
+
+    Only the edge combinations are stored (:attr:`combinations`); a :class:`Candidate` is created
+    the first time it is indexed or iterated over and kept, so each one's region is built once.
+    """
+
+    def __init__(
+        self, polygon: Polygon, combinations: EdgeCombinations, mu: float, solver: str | None, method: str
+    ) -> None:
+        self._polygon, self._combinations = polygon, combinations
+        self._mu, self._solver, self._method = mu, solver, method
+        self._made: dict[int, Candidate] = {}
+
+    @property
+    def combinations(self) -> EdgeCombinations:
+        """The candidates' edge tuples."""
+        return self._combinations
+
+    def __len__(self) -> int:
+        return len(self._combinations)
+
+    @overload
+    def __getitem__(self, index: int) -> Candidate: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[Candidate]: ...
+
+    def __getitem__(self, index: int | slice) -> Candidate | list[Candidate]:
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(len(self)))]
+        if index < 0:
+            index += len(self)
+        if not 0 <= index < len(self):
+            raise IndexError("candidate index out of range")
+        if index not in self._made:
+            self._made[index] = Candidate(
+                self._polygon, self._combinations[index], self._mu, self._solver, self._method
+            )
+        return self._made[index]
+
+    def __iter__(self) -> Iterator[Candidate]:
+        return (self[k] for k in range(len(self)))
+
+    def __repr__(self) -> str:
+        return f"CandidateList({len(self)} candidates)"
+
+
 @dataclass(frozen=True, eq=False)
 class Analysis:
     """Result of :func:`analyze`.
@@ -377,27 +428,36 @@ class Analysis:
     polygon, fingers, mu
         The inputs.
     candidates
-        :class:`Candidate` objects, sorted by edges.
+        :class:`Candidate` objects, sorted by edges (a :class:`CandidateList`: each made when first
+        looked at).
     rejected
-        Edge tuples that fail force screening.
+        Edge tuples that fail force screening, sorted (generated lazily from the candidates).
     """
 
     polygon: Polygon
     fingers: int
     mu: float
-    candidates: list[Candidate]
-    rejected: list[tuple[int, ...]]
+    candidates: CandidateList
+    rejected: ComplementCombinations
 
-    def candidate(self, edges: tuple[int, ...]) -> Candidate:
+    def candidate(self, edges: Sequence[int]) -> Candidate:
         """The candidate on these edges (in any order)."""
-        key = tuple(sorted(edges))
-        for candidate in self.candidates:
-            if candidate.edges == key:
-                return candidate
-        raise InvalidInput(f"edges {key} are not a candidate (rejected or not {self.fingers} edges)")
+        key = tuple(sorted(int(e) for e in edges))
+        index = self.candidates.combinations.index_of(key)
+        if index is None:
+            raise InvalidInput(f"edges {key} are not a candidate (rejected or not {self.fingers} edges)")
+        return self.candidates[index]
 
 
-def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = None, method: str = "auto") -> Analysis:
+def analyze(
+    polygon: Polygon,
+    fingers: int,
+    mu: float,
+    *,
+    solver: str | None = None,
+    method: str = "auto",
+    max_combinations: int | None = None,
+) -> Analysis:
     """Screen every edge combination and set up the candidates' regions (Sections 3-4).
 
     Screening runs now; span vectors, hyperplanes and regions are computed when first asked for.
@@ -417,18 +477,29 @@ def analyze(polygon: Polygon, fingers: int, mu: float, *, solver: str | None = N
         LPs for both when a solver is named. ``"lp"`` (batched) and ``"lp-loop"``: the paper's
         LP method for screening and regions. ``"geometric"``: closed forms for both. All give
         the same answers (:func:`screen`, :class:`Region`).
+    max_combinations
+        Refuse larger requests up front (see :func:`screen`).
 
     Returns
     -------
     Analysis
+
+    Raises
+    ------
+    RequestTooLarge
+        When there are too many edge combinations to screen.
     """
     friction = _validate.check_mu(mu)
-    accepted = screen(polygon, fingers, friction, solver=solver, method=method)
+    accepted = screen(polygon, fingers, friction, solver=solver, method=method, max_combinations=max_combinations)
     region_method = "lp" if method in ("lp", "lp-loop") or (method == "auto" and solver is not None) else "enumerate"
-    passed = set(accepted)
-    rejected = [edges for edges in itertools.combinations(range(polygon.num_edges), fingers) if edges not in passed]
-    candidates = [Candidate(polygon, edges, friction, solver, region_method) for edges in accepted]
-    return Analysis(polygon, int(fingers), friction, candidates, rejected)
+    count = int(fingers)
+    return Analysis(
+        polygon,
+        count,
+        friction,
+        CandidateList(polygon, accepted, friction, solver, region_method),
+        ComplementCombinations(polygon.num_edges, count, accepted),
+    )
 
 
 def _readonly(values: ArrayLike) -> NDArray[np.float64]:

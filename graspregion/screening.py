@@ -40,14 +40,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _validate
-from ._combinations import combination_blocks
-from .exceptions import InvalidInput
+from ._combinations import EdgeCombinations, combination_blocks
+from .exceptions import InvalidInput, RequestTooLarge
 from .polygon import Polygon
 from .solvers import run_cvxpy, solve_lp, with_fallbacks
 from .tolerances import SCREEN_TOL
 
 __all__ = [
+    "COMBINATION_LIMITS",
     "SCREENING_METHODS",
+    "EdgeCombinations",
+    "check_combination_count",
     "equilibrium_margin",
     "equilibrium_margins",
     "friction_matrix",
@@ -170,6 +173,12 @@ def _chord_distance(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[n
     return np.min(np.max(np.abs(points), axis=2), axis=1)
 
 
+#: Most combinations each method screens unless ``max_combinations`` says otherwise: about 20 s
+#: for the closed form (0.2 us a combination), 2 minutes for the batched LP and 3 minutes for one
+#: LP per combination on a 2-core machine.
+COMBINATION_LIMITS = {"geometric": 100_000_000, "lp": 2_000_000, "lp-loop": 200_000}
+
+
 def screen(
     polygon: Polygon,
     fingers: int,
@@ -177,7 +186,8 @@ def screen(
     *,
     solver: str | None = None,
     method: str = "auto",
-) -> list[tuple[int, ...]]:
+    max_combinations: int | None = None,
+) -> EdgeCombinations:
     """Edge combinations whose fingers can balance forces (eq. 4).
 
     A combination passes when ``E1 k = 0, k >= 0, 1' k = 1`` is feasible, decided as an
@@ -196,13 +206,19 @@ def screen(
         cvxpy LP solver name (lower case) for the LP methods; default ``"clarabel"``.
     method
         ``"auto"`` (default), ``"geometric"``, ``"lp"`` (batched) or ``"lp-loop"``.
+    max_combinations
+        Refuse, before any work, to screen more combinations than this; default
+        :data:`COMBINATION_LIMITS` for the method.
 
     Returns
     -------
-    Sorted list of edge tuples, each with increasing indices.
+    The passing combinations in increasing order, each a tuple of increasing edge indices, as an
+    :class:`EdgeCombinations`: a compact sequence that compares equal to the list of tuples.
 
     Raises
     ------
+    RequestTooLarge
+        When there are more than ``max_combinations`` combinations.
     GraspRegionError
         For a bad finger count, mu, method or solver name.
     """
@@ -211,21 +227,35 @@ def screen(
     friction = _validate.check_mu(mu)
     chosen = _resolve_method(method, solver)
     d = polygon.num_edges
+    check_combination_count(d, count, chosen, max_combinations)
     if chosen == "lp-loop":
-        return [
+        loop = [
             edges
             for edges in itertools.combinations(range(d), count)
             if equilibrium_margin(friction_matrix(polygon, edges, friction), solver=solver) <= SCREEN_TOL
         ]
-    accepted: list[tuple[int, ...]] = []
+        return EdgeCombinations(np.array(loop, dtype=np.intp), count)
+    accepted: list[NDArray[np.integer]] = []
     for block in _blocks(d, count, chosen):
         if chosen == "geometric":
             passed = _balanced(polygon, block, friction)
         else:
             passed = _batched_lp_margins(polygon, block, friction, solver) <= SCREEN_TOL
-        # zip over columns builds the tuples in C, three times faster than map(tuple, rows).
-        accepted.extend(zip(*block[passed].T.tolist(), strict=True))
-    return accepted
+        accepted.append(EdgeCombinations(block[passed], count).array)
+    return EdgeCombinations(np.concatenate(accepted) if accepted else np.zeros((0, count), dtype=np.intp), count)
+
+
+def check_combination_count(d: int, n: int, method: str, limit: int | None) -> int:
+    """The number of combinations, after refusing it when it is over ``limit`` (method default)."""
+    count = math.comb(d, n)
+    ceiling = COMBINATION_LIMITS[_resolve_method(method, None)] if limit is None else limit
+    if count > ceiling:
+        raise RequestTooLarge(
+            f"{d} edges and {n} fingers make C({d}, {n}) = {count:,} edge combinations, more than the "
+            f"limit of {ceiling:,} for method {method!r}; use fewer fingers, simplify the polygon "
+            "(fewer, longer edges), or pass a larger max_combinations if you mean it"
+        )
+    return count
 
 
 def _resolve_method(method: str, solver: str | None) -> str:

@@ -17,6 +17,7 @@ import contextlib
 import os
 import time
 import warnings
+from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from functools import cache
@@ -25,7 +26,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .exceptions import InvalidInput, SolverError
+from .exceptions import InvalidInput, SolverError, SolverFallbackWarning
 
 T = TypeVar("T")
 
@@ -36,6 +37,8 @@ __all__ = [
     "QPSolution",
     "available_lp_solvers",
     "available_qp_solvers",
+    "fallback_log",
+    "shared_status",
     "solve_lp",
     "solve_qp",
 ]
@@ -47,7 +50,7 @@ INACCURATE = "inaccurate"
 FAILED = "failed"
 
 DEFAULT_LP_SOLVER = "clarabel"
-#: Backends tried in turn, when no solver is pinned, after the default fails. HiGHS (simplex)
+#: LP backends tried in turn, when no solver is pinned, after the default fails. HiGHS (simplex)
 #: comes first: it returns basic solutions and copes with the degenerate, nearly parallel
 #: constraints of thin pieces, where an interior-point method occasionally stalls.
 LP_FALLBACKS = ("highs", "scipy", "scs", "ecos", "osqp")
@@ -56,6 +59,9 @@ LP_FALLBACKS = ("highs", "scipy", "scs", "ecos", "osqp")
 #: 2e-12 in 0.34 ms median; HiGHS 200/200, 2e-14, 1.15 ms; SCS 199/200, 0.59 ms; OSQP 197/200,
 #: 0.71 ms. Clarabel is the fastest backend that never failed.
 DEFAULT_QP_SOLVER = "clarabel"
+#: QP backends tried in turn, when no solver is pinned, after the default fails: the ones that
+#: were always correct in the solver benchmark first (benchmarks/results/solvers.md).
+QP_FALLBACKS = ("highs", "piqp", "daqp", "quadprog", "cvxopt", "scs", "osqp", "ecos", "proxqp")
 
 # Tight settings so that first-order and interior-point backends reach the accuracy our
 # tolerances assume (graspregion.tolerances: LP decisions at 1e-7 relative).
@@ -289,7 +295,10 @@ def with_fallbacks(
         except SolverError as exn:
             failures.append(exn)
             continue
-        return result, tuple((f.solver, f.status) for f in failures)
+        failed = tuple((f.solver, f.status) for f in failures)
+        if failed:
+            note_fallback("LP", failed, name)
+        return result, failed
     attempts = "; ".join(str(f) for f in failures)
     raise SolverError(failures[0].solver, failures[0].status, f"and every fallback failed too: {attempts}")
 
@@ -387,21 +396,27 @@ def _duality_gap(
 
 # ------------------------------------------------------------------------------------------ QP
 def solve_qp(
-    P: NDArray[np.float64],
+    P: Any,
     q: NDArray[np.float64],
-    G: NDArray[np.float64] | None,
+    G: Any,
     h: NDArray[np.float64] | None,
-    A: NDArray[np.float64] | None,
+    A: Any,
     b: NDArray[np.float64] | None,
     *,
     solver: str | None = None,
 ) -> QPSolution:
     """Solve ``min 1/2 x' P x + q' x  s.t.  G x <= h,  A x = b`` through qpsolvers.
 
-    Returns a :class:`QPSolution` whose ``status`` is :data:`OPTIMAL` or, when the backend
-    reports no solution, :data:`FAILED` with the backend's own status in ``raw_status``. Callers
-    decide infeasibility independently: a first-order backend's infeasibility report is not
-    trusted on its own.
+    Returns a :class:`QPSolution`: ``status`` is one of the shared statuses (:data:`OPTIMAL`,
+    :data:`INFEASIBLE`, :data:`UNBOUNDED`, :data:`INACCURATE`, :data:`FAILED`) mapped from the
+    backend's own, which is kept in ``raw_status``; ``x`` is set only for :data:`OPTIMAL`.
+    Callers decide infeasibility independently: a first-order backend's infeasibility report is
+    not trusted on its own.
+
+    Raises
+    ------
+    SolverError
+        When the backend raises.
     """
     import qpsolvers
 
@@ -417,9 +432,81 @@ def solve_qp(
     except Exception as exn:  # backends raise many kinds; all mean the same to the caller
         raise SolverError(name, FAILED, f"{type(exn).__name__}: {exn}") from exn
     elapsed = time.perf_counter() - start
-    raw = str(solution.extras.get("status", "found" if solution.found else "not found"))
-    if not solution.found or solution.x is None or not np.isfinite(solution.x).all():
-        return QPSolution(x=None, status=FAILED, raw_status=raw, solver=name, solve_time=elapsed)
-    return QPSolution(
-        x=np.asarray(solution.x, dtype=float), status=OPTIMAL, raw_status=raw, solver=name, solve_time=elapsed
-    )
+    raw = _raw_qp_status(solution)
+    usable = solution.found and solution.x is not None and np.isfinite(solution.x).all()
+    status = OPTIMAL if usable else shared_status(raw)
+    if status == OPTIMAL and not usable:
+        status = FAILED
+    x = np.asarray(solution.x, dtype=float) if status == OPTIMAL else None
+    return QPSolution(x=x, status=status, raw_status=raw, solver=name, solve_time=elapsed)
+
+
+def _raw_qp_status(solution: Any) -> str:
+    """The backend's own status, wherever qpsolvers keeps it for that backend."""
+    extras = solution.extras or {}
+    if "status" in extras:
+        return str(extras["status"])
+    info = extras.get("info")
+    if info is not None and hasattr(info, "status"):
+        return str(info.status)
+    if "exitFlag" in extras:  # ECOS: 0 optimal, 1 primal infeasible, 2 dual infeasible, 10+ inaccurate
+        return {0: "optimal", 1: "primal infeasible", 2: "dual infeasible"}.get(
+            int(extras["exitFlag"]), f"exitFlag {extras['exitFlag']} inaccurate"
+        )
+    return "found" if solution.found else "not found"
+
+
+# Words in backends' status strings, checked in order, and the shared status each means.
+_STATUS_WORDS = (
+    ("inaccurate", INACCURATE),
+    ("almost", INACCURATE),
+    ("dual infeasible", UNBOUNDED),
+    ("dual_infeasible", UNBOUNDED),
+    ("dualinfeasible", UNBOUNDED),
+    ("unbounded", UNBOUNDED),
+    ("infeasible", INFEASIBLE),
+    ("not found", FAILED),
+    ("solved", OPTIMAL),
+    ("optimal", OPTIMAL),
+    ("found", OPTIMAL),
+)
+
+
+def shared_status(raw: str) -> str:
+    """Map a backend's status string onto the shared statuses; anything unknown is :data:`FAILED`.
+
+    Examples: Clarabel ``Solved`` and ``AlmostSolved``, OSQP ``solved inaccurate`` and
+    ``primal infeasible``, SCS ``infeasible``, PIQP ``Status.PIQP_SOLVED``, ProxQP
+    ``QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE``, CVXOPT ``optimal``, ECOS exit flags.
+    """
+    text = raw.lower().replace("_", " ")
+    for word, status in _STATUS_WORDS:
+        if word.replace("_", " ") in text:
+            return status
+    return FAILED
+
+
+# ----------------------------------------------------------------------------- fallback records
+_FALLBACK_LOG: deque[Fallback] = deque(maxlen=1000)
+
+
+@dataclass(frozen=True)
+class Fallback:
+    """One time a backend failed and another, unpinned, took over."""
+
+    kind: str
+    failed: tuple[tuple[str, str], ...]
+    used: str
+
+
+def note_fallback(kind: str, failed: tuple[tuple[str, str], ...], used: str) -> None:
+    """Record that ``used`` answered after ``failed`` did not: in :func:`fallback_log` and as a warning."""
+    record = Fallback(kind, failed, used)
+    _FALLBACK_LOG.append(record)
+    attempts = ", ".join(f"{name} ({status})" for name, status in failed)
+    warnings.warn(f"{kind} solved by {used} after {attempts} failed", SolverFallbackWarning, stacklevel=3)
+
+
+def fallback_log() -> list[Fallback]:
+    """The most recent (up to 1000) fallbacks from one backend to another, oldest first."""
+    return list(_FALLBACK_LOG)

@@ -26,6 +26,9 @@ name                     value        meaning
 ``FORCE_RTOL``           1e-6         force residuals (equilibrium, friction, minimum normal
                                       force) must be below ``FORCE_RTOL`` times the largest
                                       force, wrench or minimum normal force involved.
+``MU_MAX``               1e6          larger friction coefficients are refused: the cones would
+                                      be half-planes to within 1e-6 rad, and a cone's two edges
+                                      nearly antipodal, so rounding would decide equilibrium.
 =======================  ===========  ==========================================================
 """
 
@@ -37,6 +40,7 @@ __all__ = [
     "FORCE_RTOL",
     "LENGTH_RTOL",
     "LP_RTOL",
+    "MU_MAX",
     "SCREEN_TOL",
 ]
 
@@ -46,3 +50,4 @@ DIRECTION_TOL = 1e-9
 SCREEN_TOL = 1e-7
 LP_RTOL = 1e-7
 FORCE_RTOL = 1e-6
+MU_MAX = 1e6

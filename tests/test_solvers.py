@@ -16,6 +16,7 @@ KNOWN_QUIRKS = {
     "proxqp": "a QP method: on some degenerate LPs (P = 0) it reports 'infeasible' for a feasible problem",
     "cvxopt": "interior point without presolve: fails ('solver_error') on some degenerate region LPs",
     "daqp": "solves LPs by proximal iterations: on piece LPs its duality gap (~1e-6) fails graspregion's check",
+    "piqp": "at 1e-9 it hits its iteration limit on piece LPs; at its defaults it still fails some of them",
 }
 
 
