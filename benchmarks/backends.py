@@ -100,7 +100,7 @@ def _clarabel_lp(data: dict[str, Any]) -> Outcome:
     cones = ([clarabel.ZeroConeT(len(b_eq))] if len(b_eq) else []) + [clarabel.NonnegativeConeT(len(b_ub))]
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    for key, value in solvers._LP_OPTIONS["clarabel"].items():
+    for key, value in solvers._LP_OPTIONS.get("clarabel", {}).items():
         setattr(settings, key, value)
     solver = clarabel.DefaultSolver(
         sparse.csc_matrix((c.size, c.size)), c, A, np.concatenate([b_eq, b_ub]), cones, settings

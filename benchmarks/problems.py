@@ -37,6 +37,7 @@ from graspregion.paper import PAPER_VERTICES
 from graspregion.polytope import _vertices
 from graspregion.screening import _margin_lp, equilibrium_margins, friction_matrix
 
+from .contact import contact_rows, margin_lp
 from .exact import min_norm_by_active_sets
 
 SETS = ("screening", "membership", "emptiness", "redundancy", "forces", "forces-wrench")
@@ -137,29 +138,7 @@ def _membership(polygon, label, candidates, quota, rng):
             distance = np.min(np.abs(region.signed_distances(l)))
             if distance < 1e-3 * polygon.size:
                 continue
-            E1 = friction_matrix(polygon, candidate.edges, candidate.mu)
-            points = polygon.contact_points(candidate.edges, l)
-            cones = E1.T.reshape(-1, 2, 2)
-            moment = np.array(
-                [
-                    points[i, 0] * cones[i, c, 1] - points[i, 1] * cones[i, c, 0]
-                    for i in range(len(points))
-                    for c in (0, 1)
-                ]
-            )
-            rows = np.vstack([E1, moment[None, :] / polygon.size])
-            m = rows.shape[1]
-            ones = np.ones((3, 1))
-            A_ub = np.block([[rows, -ones], [-rows, -ones], [-np.eye(m), np.zeros((m, 1))]])
-            c = np.zeros(m + 1)
-            c[-1] = 1.0
-            data = {
-                "c": c,
-                "A_ub": A_ub,
-                "b_ub": np.zeros(len(A_ub)),
-                "A_eq": np.concatenate([np.ones(m), [0.0]])[None, :],
-                "b_eq": np.ones(1),
-            }
+            data = margin_lp(contact_rows(polygon, candidate.edges, l, candidate.mu))
             out.append(
                 Problem(
                     "membership",

@@ -16,31 +16,15 @@ import numpy as np
 
 import graspregion as gr
 from graspregion.paper import paper_polygon
-from graspregion.screening import friction_matrix
 from graspregion.solvers import solve_lp
 
+from .contact import contact_rows, margin_lp
 from .machine import describe
 
 
 def direct_lp_graspable(polygon: gr.Polygon, edges: tuple[int, ...], l: np.ndarray, mu: float) -> bool:
-    E1 = friction_matrix(polygon, edges, mu)
-    points = polygon.contact_points(edges, l)
-    directions = E1.T.reshape(-1, 2, 2)
-    moment = np.array(
-        [
-            points[i, 0] * directions[i, c, 1] - points[i, 1] * directions[i, c, 0]
-            for i in range(len(edges))
-            for c in (0, 1)
-        ]
-    )
-    rows = np.vstack([E1, moment / polygon.size])
-    m = rows.shape[1]
-    ones = np.ones((3, 1))
-    A_ub = np.block([[rows, -ones], [-rows, -ones], [-np.eye(m), np.zeros((m, 1))]])
-    c = np.zeros(m + 1)
-    c[-1] = 1.0
-    A_eq = np.concatenate([np.ones(m), [0.0]])[None, :]
-    return solve_lp(c, A_ub, np.zeros(len(A_ub)), A_eq, np.ones(1)).objective <= 1e-7
+    data = margin_lp(contact_rows(polygon, edges, l, mu))
+    return solve_lp(data["c"], data["A_ub"], data["b_ub"], data["A_eq"], data["b_eq"]).objective <= 1e-7
 
 
 FLOOR = 1e-5  # relative volume errors below this are drawn at it on the log scale

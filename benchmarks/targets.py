@@ -21,6 +21,7 @@ from graspregion.paper import paper_polygon
 from graspregion.screening import friction_matrix
 from graspregion.solvers import _LP_OPTIONS
 
+from .contact import contact_rows
 from .machine import describe
 
 
@@ -31,7 +32,7 @@ def naive_margin(E1: np.ndarray) -> float:
     k = cp.Variable(E1.shape[1], nonneg=True)
     s = cp.Variable()
     problem = cp.Problem(cp.Minimize(s), [cp.abs(E1 @ k) <= s, cp.sum(k) == 1])
-    problem.solve(solver="CLARABEL", **_LP_OPTIONS["clarabel"])
+    problem.solve(solver="CLARABEL", **_LP_OPTIONS.get("clarabel", {}))
     return float(problem.value)
 
 
@@ -39,21 +40,11 @@ def naive_graspable(polygon: gr.Polygon, edges: tuple[int, ...], l: np.ndarray, 
     """The direct contact-force LP at one placement as a fresh cvxpy problem (membership baseline)."""
     import cvxpy as cp
 
-    E1 = friction_matrix(polygon, edges, mu)
-    points = polygon.contact_points(edges, l)
-    directions = E1.T.reshape(-1, 2, 2)
-    moment = np.array(
-        [
-            points[i, 0] * directions[i, c, 1] - points[i, 1] * directions[i, c, 0]
-            for i in range(len(edges))
-            for c in (0, 1)
-        ]
-    )
-    k = cp.Variable(E1.shape[1], nonneg=True)
+    rows = contact_rows(polygon, edges, l, mu)
+    k = cp.Variable(rows.shape[1], nonneg=True)
     s = cp.Variable()
-    rows = np.vstack([E1, moment / polygon.size])
     problem = cp.Problem(cp.Minimize(s), [cp.abs(rows @ k) <= s, cp.sum(k) == 1])
-    problem.solve(solver="CLARABEL", **_LP_OPTIONS["clarabel"])
+    problem.solve(solver="CLARABEL", **_LP_OPTIONS.get("clarabel", {}))
     return float(problem.value) <= 1e-7
 
 

@@ -36,7 +36,7 @@ from .solvers import (
     solve_qp,
     with_fallbacks,
 )
-from .tolerances import FORCE_RTOL, LENGTH_RTOL
+from .tolerances import FORCE_RTOL, GENERATOR_ATOL, KKT_RTOL, LENGTH_RTOL, POLISH_ACTIVE_RTOL
 
 __all__ = ["FORCE_BATCH", "ForceBatch", "force_cone", "force_residuals", "min_norm_forces", "min_norm_forces_batch"]
 
@@ -101,7 +101,7 @@ def _extreme_columns(columns: NDArray[np.float64]) -> NDArray[np.float64]:
     """Drop duplicate columns and columns that are non-negative combinations of the others."""
     unique: list[NDArray[np.float64]] = []
     for column in columns.T:
-        if not any(np.max(np.abs(column - other)) <= 1e-9 for other in unique):
+        if not any(np.max(np.abs(column - other)) <= GENERATOR_ATOL for other in unique):
             unique.append(column)
     kept = list(range(len(unique)))
     for i in range(len(unique)):
@@ -109,7 +109,7 @@ def _extreme_columns(columns: NDArray[np.float64]) -> NDArray[np.float64]:
         if not others:
             continue
         residual = nnls(np.array([unique[k] for k in others]).T, unique[i])[1]
-        if residual <= 1e-9:
+        if residual <= GENERATOR_ATOL:
             kept.remove(i)
     return np.array([unique[k] for k in kept]).T.reshape(columns.shape[0], -1)
 
@@ -322,15 +322,16 @@ def _polish(
 ) -> NDArray[np.float64]:
     """Re-solve with the backend's active constraints as equalities; keep it if it is KKT-optimal."""
     scale = max(magnitude, float(np.abs(F).max()))
-    active = G @ F - h >= -1e-6 * scale
+    active = G @ F - h >= -POLISH_ACTIVE_RTOL * scale
     M = np.vstack([A, G[active]])
     rhs = np.concatenate([b, h[active]])
     polished = np.linalg.lstsq(M, rhs, rcond=None)[0]
     # Stationarity 2 F + A' nu + G_act' lambda = 0 with lambda >= 0.
     multipliers, *_ = np.linalg.lstsq(M.T, -2.0 * polished, rcond=None)
-    stationary = np.max(np.abs(M.T @ multipliers + 2.0 * polished)) <= 1e-9 * scale
-    dual_feasible = np.all(multipliers[len(b) :] >= -1e-9 * scale)
-    primal_feasible = np.all(G @ polished - h <= 1e-12 * scale) and np.max(np.abs(A @ polished - b)) <= 1e-12 * scale
+    stationary = np.max(np.abs(M.T @ multipliers + 2.0 * polished)) <= KKT_RTOL * scale
+    dual_feasible = np.all(multipliers[len(b) :] >= -KKT_RTOL * scale)
+    feasibility = 1e-3 * KKT_RTOL * scale
+    primal_feasible = np.all(G @ polished - h <= feasibility) and np.max(np.abs(A @ polished - b)) <= feasibility
     if stationary and dual_feasible and primal_feasible:
         return polished
     return F

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._combinations import all_combinations
 from .exceptions import InvalidInput
 from .solvers import solve_lp
-from .tolerances import LENGTH_RTOL, LP_RTOL
+from .tolerances import LENGTH_RTOL, LP_RTOL, SAME_DIRECTION_ATOL, SINGULAR_RTOL, ZERO_ROW_RTOL
 
 __all__ = ["ENUMERATION_LIMIT", "POLYTOPE_METHODS", "Polytope", "polytope_from_halfspaces"]
 
@@ -89,7 +89,8 @@ def polytope_from_halfspaces(
     method
         ``"lp"`` (the reference): a Chebyshev-centre LP decides emptiness and gives an interior
         point, one LP per inequality decides redundancy, and the vertices are the feasible
-        solutions of ``n`` irredundant active inequalities.
+        solutions of ``n`` active inequalities (of all of them when there are at most
+        ``ENUMERATION_LIMIT`` subsets, else of the irredundant ones).
         ``"enumerate"`` (exact, no LP): the vertices are the feasible solutions of every
         nonsingular ``n``-subset of the inequalities; the polytope is empty when there are none;
         an inequality is irredundant when its active vertices span a facet (affine dimension
@@ -127,7 +128,7 @@ def _unit_rows(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
     """Rows scaled to unit normals, zero rows dropped; None when a zero row is infeasible."""
     norms = np.linalg.norm(A, axis=1)
-    degenerate = norms <= 1e-14 * max(float(norms.max(initial=0.0)), 1.0)
+    degenerate = norms <= ZERO_ROW_RTOL * max(float(norms.max(initial=0.0)), 1.0)
     if np.any(b[degenerate] < -tol):
         return None  # a row 0 . x <= negative number
     rows = np.flatnonzero(~degenerate)
@@ -155,6 +156,11 @@ def _by_lp(
     radius = -cheb.objective * scale
     if radius < -lp_tol:
         return None
+    if radius < lp_tol:
+        # Within tolerance of empty or flat: loosen every row by the shortfall and the LP
+        # tolerance, so that the redundancy LPs below are feasible whatever the rounding; the
+        # vertices are still those of the original rows.
+        scaled_b = scaled_b + (max(0.0, -radius) + lp_tol) / scale
 
     # Redundancy: a row is redundant when the others already keep a . x <= b.
     irredundant = np.ones(len(unit_b), dtype=bool)
@@ -167,7 +173,10 @@ def _by_lp(
         if highest <= unit_b[i] + lp_tol:
             irredundant[i] = False
 
-    vertices = _vertices(unit_A[irredundant], unit_b[irredundant], unit_A, unit_b, tol)
+    # Vertices from every row when that is affordable: then they are exact even where an LP
+    # decision within tolerance dropped a row that still meets the polytope (small mu).
+    source = np.ones(len(unit_b), dtype=bool) if math.comb(len(unit_b), n) <= ENUMERATION_LIMIT else irredundant
+    vertices = _vertices(unit_A[source], unit_b[source], unit_A, unit_b, tol)
     if not len(vertices):
         return None
     interior = cheb.x[:n] * scale if radius > lp_tol else vertices.mean(axis=0)
@@ -190,8 +199,11 @@ def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], to
     if not len(vertices):
         return None
     dim = _affine_dimension(vertices, tol)
-    active = np.abs(unit_b[None, :] - vertices @ unit_A.T) <= 10 * tol  # (vertices, rows)
-    implicit = active.all(axis=0)
+    slack = np.abs(unit_b[None, :] - vertices @ unit_A.T)  # (vertices, rows)
+    active = slack <= 10 * tol
+    # Vertices lie within 10 tol of the affine hull, so an implicit equality can be up to twice
+    # that from tight at some of them.
+    implicit = (slack <= 30 * tol).all(axis=0) if dim < n else np.zeros(len(unit_b), dtype=bool)
     facets = np.array(
         [
             active[:, i].any() and not implicit[i] and _affine_dimension(vertices[active[:, i]], tol) == dim - 1
@@ -199,8 +211,22 @@ def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], to
         ],
         dtype=bool,
     )
-    kept = implicit | facets if dim < n else facets
+    kept = implicit | facets
+    # The kept rows must cut out the same polytope: the same vertices. Near-degenerate slivers,
+    # where tolerances decide, go to the LP method instead.
+    again = _vertices(unit_A[kept], unit_b[kept], unit_A[kept], unit_b[kept], tol)
+    if not _same_points(again, vertices, 10 * tol):
+        return _UNDECIDED
     return _polytope(unit_A[kept], unit_b[kept], vertices, vertices.mean(axis=0), tol)
+
+
+def _same_points(first: NDArray[np.float64], second: NDArray[np.float64], tol: float) -> bool:
+    if first.shape != second.shape:
+        return False
+    if not len(first):
+        return True
+    gaps = np.max(np.abs(first[:, None, :] - second[None, :, :]), axis=2)
+    return bool(np.all(gaps.min(axis=1) <= tol) and np.all(gaps.min(axis=0) <= tol))
 
 
 def _distinct_rows(
@@ -209,7 +235,7 @@ def _distinct_rows(
     """Drop rows that repeat an earlier row's half-space, keeping the tighter of a pair."""
     keep: list[int] = []
     for i in np.argsort(unit_b, kind="stable"):
-        if not any(np.max(np.abs(unit_A[i] - unit_A[k])) <= 1e-12 for k in keep):
+        if not any(np.max(np.abs(unit_A[i] - unit_A[k])) <= SAME_DIRECTION_ATOL for k in keep):
             keep.append(int(i))
     order = sorted(keep)
     return unit_A[order], unit_b[order]
@@ -243,7 +269,7 @@ def _vertices(
     rhs = b[subsets]
     # Reject near-singular systems by their condition, not by a failed solve.
     singular = np.linalg.svd(systems, compute_uv=False)
-    regular = singular[:, -1] > 1e-10 * singular[:, 0]
+    regular = singular[:, -1] > SINGULAR_RTOL * singular[:, 0]
     points = np.asarray(np.linalg.solve(systems[regular], rhs[regular][..., None])[..., 0], dtype=np.float64)
     feasible = np.all(points @ A_all.T <= b_all + 10 * tol, axis=1)
     return _unique_points(points[feasible], 10 * tol)
@@ -264,11 +290,20 @@ def _unique_points(points: NDArray[np.float64], tol: float) -> NDArray[np.float6
 
 
 def _affine_dimension(vertices: NDArray[np.float64], tol: float) -> int:
-    """Dimension of the points' affine hull: -1 for no points, 0 for one."""
+    """Dimension of the points' affine hull, to within ``10 tol``: -1 for no points, 0 for one.
+
+    The smallest ``k`` such that every point lies within ``10 tol`` of the best-fitting
+    ``k``-dimensional affine subspace (the span of the leading singular directions).
+    """
     if len(vertices) <= 1:
         return len(vertices) - 1
-    singular = np.linalg.svd(vertices - vertices.mean(axis=0), compute_uv=False)
-    return int(np.sum(singular > 10 * tol * np.sqrt(len(vertices))))
+    centred = vertices - vertices.mean(axis=0)
+    directions = np.linalg.svd(centred, full_matrices=False)[2]
+    for k in range(len(directions) + 1):
+        residual = centred - (centred @ directions[:k].T) @ directions[:k]
+        if np.max(np.abs(residual)) <= 10 * tol:
+            return k
+    return vertices.shape[1]
 
 
 def _hull_volume(vertices: NDArray[np.float64], dim: int) -> float:

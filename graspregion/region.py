@@ -32,7 +32,7 @@ from .hyperplanes import boundary_hyperplanes
 from .polygon import Polygon
 from .polytope import POLYTOPE_METHODS, Polytope, polytope_from_halfspaces
 from .screening import EdgeCombinations, friction_matrix, screen
-from .tolerances import LENGTH_RTOL
+from .tolerances import LENGTH_RTOL, SAME_DIRECTION_ATOL, VOLUME_ZERO_RTOL
 
 __all__ = ["Analysis", "Candidate", "CandidateList", "Piece", "Region", "analyze"]
 
@@ -226,7 +226,7 @@ class Region:
         failing = sum(p.volume for p in self.failing_sets if p is not None)
         volume = self.box_volume - failing
         # Cancellation leaves ~1e-16 relative when the region has measure zero.
-        return 0.0 if volume <= 1e-12 * self.box_volume else float(volume)
+        return 0.0 if volume <= VOLUME_ZERO_RTOL * self.box_volume else float(volume)
 
     @property
     def fill_fraction(self) -> float:
@@ -322,7 +322,7 @@ class Region:
         distinct: list[int] = []
         for j in range(self._A.shape[1]):
             if not any(
-                np.max(np.abs(self._unit_A[:, j] - self._unit_A[:, k])) <= 1e-12
+                np.max(np.abs(self._unit_A[:, j] - self._unit_A[:, k])) <= SAME_DIRECTION_ATOL
                 and abs(self._unit_b[j] - self._unit_b[k]) <= self._tol
                 for k in distinct
             ):

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .exceptions import InvalidInput, SolverError, SolverFallbackWarning
+from .tolerances import LP_RTOL
 
 T = TypeVar("T")
 
@@ -66,7 +67,8 @@ QP_FALLBACKS = ("highs", "piqp", "daqp", "quadprog", "cvxopt", "scs", "osqp", "e
 # Tight settings so that first-order and interior-point backends reach the accuracy our
 # tolerances assume (graspregion.tolerances: LP decisions at 1e-7 relative).
 _LP_OPTIONS: dict[str, dict[str, Any]] = {
-    "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    # Clarabel at its defaults (1e-8) meets the 1e-7 checks on every benchmark LP; tightened to
+    # 1e-10 it stalls on the near-degenerate LPs of small mu, and hands over to a fallback.
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True, "max_iter": 1_000_000},
     "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
     # ECOS at its defaults (1e-8 / 1e-8) is accurate enough here, and stays so at 1e-10. CVXOPT is
@@ -85,8 +87,9 @@ _QP_OPTIONS: dict[str, dict[str, Any]] = {
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
 }
 
-# Primal residual (relative to the data's magnitude) above which an "optimal" LP answer is refused.
-_LP_RESIDUAL_RTOL = 1e-7
+# Primal residual, dual residual and duality gap (relative to the data's magnitude) above which an
+# "optimal" LP answer is refused: the accuracy LP decisions assume (tolerances.LP_RTOL).
+_LP_RESIDUAL_RTOL = LP_RTOL
 
 
 @dataclass(frozen=True)

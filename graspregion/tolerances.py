@@ -30,6 +30,26 @@ name                     value        meaning
                                       be half-planes to within 1e-6 rad, and a cone's two edges
                                       nearly antipodal, so rounding would decide equilibrium.
 =======================  ===========  ==========================================================
+
+Dimensionless thresholds of the linear algebra, used internally:
+
+=======================  ===========  ==========================================================
+``SAME_DIRECTION_ATOL``  1e-12        unit inequality rows (or hyperplane normals) closer than
+                                      this are the same direction (duplicates are merged).
+``SINGULAR_RTOL``        1e-10        an active set whose smallest singular value is below this
+                                      fraction of its largest is singular (no vertex).
+``ZERO_ROW_RTOL``        1e-14        an inequality row shorter than this fraction of the
+                                      longest is a zero row.
+``GENERATOR_ATOL``       1e-9         unit force-cone generators closer than this are one; a
+                                      generator within this of the cone of the others (NNLS) is
+                                      redundant.
+``POLISH_ACTIVE_RTOL``   1e-6         the QP polish treats constraints within this (relative to
+                                      the forces) of binding as active ...
+``KKT_RTOL``             1e-9         ... and keeps the polished point when stationarity and the
+                                      multipliers' signs hold to this, and its constraints to
+                                      ``1e-3 * KKT_RTOL``.
+``VOLUME_ZERO_RTOL``     1e-12        a region volume below this fraction of the box volume is 0.
+=======================  ===========  ==========================================================
 """
 
 from __future__ import annotations
@@ -38,10 +58,17 @@ __all__ = [
     "DIRECTION_TOL",
     "EDGE_RTOL",
     "FORCE_RTOL",
+    "GENERATOR_ATOL",
+    "KKT_RTOL",
     "LENGTH_RTOL",
     "LP_RTOL",
     "MU_MAX",
+    "POLISH_ACTIVE_RTOL",
+    "SAME_DIRECTION_ATOL",
     "SCREEN_TOL",
+    "SINGULAR_RTOL",
+    "VOLUME_ZERO_RTOL",
+    "ZERO_ROW_RTOL",
 ]
 
 LENGTH_RTOL = 1e-9
@@ -51,3 +78,11 @@ SCREEN_TOL = 1e-7
 LP_RTOL = 1e-7
 FORCE_RTOL = 1e-6
 MU_MAX = 1e6
+
+SAME_DIRECTION_ATOL = 1e-12
+SINGULAR_RTOL = 1e-10
+ZERO_ROW_RTOL = 1e-14
+GENERATOR_ATOL = 1e-9
+POLISH_ACTIVE_RTOL = 1e-6
+KKT_RTOL = 1e-9
+VOLUME_ZERO_RTOL = 1e-12

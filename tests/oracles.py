@@ -143,12 +143,20 @@ def moment_row(vertices, edges, l, mu) -> np.ndarray:
 # Direct LP on contact forces
 # ---------------------------------------------------------------------------
 def _scaled_wrench_matrices(vertices, edges, points, mu):
-    """Scaled wrench matrices G (N, 3, 2n): rows fx, fy, torque / R."""
+    """Scaled wrench matrices G (N, 3, 2n): rows fx, fy, torque / R.
+
+    The torque row is taken about the vertices' centroid and divided by R, the largest vertex
+    distance from it. With the force rows it spans the same constraints as torques about the
+    origin, but its residual is relative to the object's own size, so the decision tolerance
+    means the same for an object far from the origin.
+    """
     r0, t, _, dirs, _ = contact_setup(vertices, edges, mu)
-    R = object_scale(vertices)
+    v = np.asarray(vertices, dtype=float)
+    centre = v.mean(axis=0)
+    R = float(max(np.max(np.hypot(*(v - centre).T)), 1e-300))
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     N, n = pts.shape
-    r = r0[None, :, :] + pts[:, :, None] * t[None, :, :]  # (N, n, 2)
+    r = r0[None, :, :] + pts[:, :, None] * t[None, :, :] - centre  # (N, n, 2)
     tau = cross2(r[:, :, None, :], dirs[None, :, :, :])  # (N, n, 2)
     G = np.empty((N, 3, 2 * n))
     G[:, 0, :] = dirs[:, :, 0].reshape(-1)[None, :]
@@ -462,7 +470,9 @@ def polytope_vertices_reference(A, b, tol: float = 1e-8) -> np.ndarray:
     if np.any(b[zero] < -tol):
         return np.zeros((0, n))
     A, b = A[~zero] / norms[~zero, None], b[~zero] / norms[~zero]
-    scale = 1.0 + float(np.max(np.abs(b))) if len(b) else 1.0
+    # Tolerances follow the polytope's own size (a 1e-3-sized object must not merge vertices).
+    largest = float(np.max(np.abs(b))) if len(b) else 0.0
+    scale = largest if largest > 0 else 1.0
     return _vertices_rec(A, b, tol * scale, scale)
 
 

@@ -14,18 +14,34 @@ def point_set(points, digits=6):
     return sorted(tuple(np.round(p, digits) + 0.0) for p in np.asarray(points))
 
 
-def assert_same_region(fast, reference, rng):
+def assert_same_region(fast, reference, rng, compare_facets=True):
     assert [p.label for p in fast.pieces] == [p.label for p in reference.pieces]
     for p, q in zip(fast.pieces, reference.pieces):
         assert point_set(p.vertices) == point_set(q.vertices), p.label
         assert p.dim == q.dim
-        if p.dim == fast.fingers:  # full-dimensional: the facets are unique
-            assert point_set(np.column_stack([p.A, p.b])) == point_set(np.column_stack([q.A, q.b])), p.label
+        centred = p.vertices - p.vertices.mean(axis=0)
+        thickness = (
+            np.linalg.svd(centred, compute_uv=False)[-1] / np.sqrt(len(p.vertices)) if len(p.vertices) > 1 else 0.0
+        )
+        if compare_facets and p.dim == fast.fingers and thickness > 1e-4 * fast.lengths.max():
+            # Full-dimensional and not a sliver: the facets are unique. The LP path may also keep
+            # a row that only touches the piece (its optimum within LP_RTOL of the bound), which
+            # changes nothing; so compare the LP's rows that really bound a facet.
+            facets = [row for row in np.column_stack([q.A, q.b]) if facet_dimension(q, row) == fast.fingers - 1]
+            assert point_set(np.column_stack([p.A, p.b])) == point_set(facets), p.label
         # Same set: agree on points around the piece (vertices, their mixtures, nudges).
         mixes = rng.dirichlet(np.ones(len(p.vertices)), size=30) @ p.vertices
         probes = np.vstack([p.vertices, mixes, mixes + rng.normal(scale=1e-3 * fast.lengths.max(), size=mixes.shape)])
         np.testing.assert_array_equal(p.contains(probes), q.contains(probes))
     assert fast.volume == pytest.approx(reference.volume, rel=1e-9, abs=1e-10 * fast.box_volume)
+
+
+def facet_dimension(polytope, row):
+    """Affine dimension of the vertices on the hyperplane of one row."""
+    on = polytope.vertices[np.abs(polytope.vertices @ row[:-1] - row[-1]) <= 1e-9 * (1 + abs(row[-1]))]
+    if len(on) <= 1:
+        return len(on) - 1
+    return int(np.linalg.matrix_rank(on - on.mean(axis=0), tol=1e-9 * (1 + np.abs(on).max())))
 
 
 def regions(polygon, fingers, mu, edges):
@@ -61,7 +77,10 @@ def test_enumeration_matches_lp_on_random_polygons(vertices, mu, fingers, seed):
     rng = np.random.default_rng(seed)
     for candidate in candidates[:: max(1, len(candidates) // 2)][:2]:
         fast, reference = regions(polygon, fingers, mu, candidate.edges)
-        assert_same_region(fast, reference, rng)
+        # With mu below ~1e-3 the hyperplanes nearly coincide and facets can be slivers that stick out
+        # by less than the LP decisions' tolerance: the LP may call them redundant. Vertices and
+        # membership must still agree.
+        assert_same_region(fast, reference, rng, compare_facets=mu >= 1e-3)
 
 
 def test_lower_dimensional_polytopes_keep_their_implicit_equalities():

@@ -112,13 +112,34 @@ def test_not_graspable_at_l_b(paper):
     assert gr.force_cone(paper, EDGES, [1.0, 8.0, 5.0], MU).shape == (6, 0)
 
 
-@pytest.mark.parametrize("solver", ["clarabel", "osqp", "highs", "scs"])
-def test_every_qp_backend_gives_the_same_forces(paper, solver):
-    if solver not in gr.available_qp_solvers():
-        pytest.skip(f"{solver} not installed")
-    reference = gr.min_norm_forces(paper, EDGES, L_A, MU, wrench=(0.3, -1.0, 0.5))
-    forces = gr.min_norm_forces(paper, EDGES, L_A, MU, wrench=(0.3, -1.0, 0.5), solver=solver)
-    np.testing.assert_allclose(forces, reference, atol=1e-6 * np.abs(reference).max())
+# QP backends that may fail on some force QPs (benchmarks/results/solvers.md); they must then raise
+# SolverError naming themselves. Everywhere they answer, they must agree.
+QP_QUIRKS = {
+    "ecos": "a conic method: 3-8% of the force QPs end inaccurate",
+    "proxqp": "6-8% of the force QPs end inaccurate",
+    "osqp": "first-order: about 1% of the force QPs do not converge",
+    "scs": "first-order: about 1% of the force QPs with a wrench do not converge",
+    "cvxopt": "about 1% of the force QPs with a wrench end inaccurate",
+}
+
+
+@pytest.mark.parametrize("solver", gr.available_qp_solvers())
+def test_every_qp_backend_gives_the_same_forces(paper, solver, rng):
+    region = gr.analyze(paper, 3, MU).candidate(EDGES).region
+    placements = [L_A] + [l for l in rng.uniform(0, region.lengths, size=(60, 3)) if region.contains(l)][:8]
+    failures = 0
+    for l in placements:
+        for wrench in ((0.0, 0.0, 0.0), (0.3, -1.0, 0.5)):
+            reference = gr.min_norm_forces(paper, EDGES, l, MU, wrench=wrench)
+            try:
+                forces = gr.min_norm_forces(paper, EDGES, l, MU, wrench=wrench, solver=solver)
+            except gr.SolverError as exn:
+                assert exn.solver == solver
+                failures += 1
+                continue
+            np.testing.assert_allclose(forces, reference, atol=1e-6 * np.abs(reference).max())
+    if solver not in QP_QUIRKS:
+        assert failures == 0
 
 
 def test_force_cone_generators_hold_the_object(rng):

@@ -538,9 +538,10 @@ def _min_norm_via_k(verts, edges, l, mu, wrench, min_normal):
     import cvxpy as cp
 
     n = len(edges)
-    _, _, _, dirs, nn = o.contact_setup(verts, edges, mu)
+    r0, t, _, dirs, nn = o.contact_setup(verts, edges, mu)
     G = o._scaled_wrench_matrices(verts, edges, np.asarray(l, float)[None, :], mu)[0]
-    G[2] *= o.object_scale(verts)
+    r = r0 + np.asarray(l, float)[:, None] * t  # torques about the origin, as the wrench's
+    G[2] = o.cross2(r[:, None, :], dirs).reshape(-1)
     E2 = np.zeros((2 * n, 2 * n))
     for i in range(n):
         E2[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = dirs[i].T

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.optimize import lsq_linear
+from scipy.stats import binomtest
 from strategies import friction_coefficients, simple_polygons
 
 import graspregion as gr
@@ -266,8 +267,11 @@ def test_membership_volume_and_forces_against_independent_references(vertices, m
     reference = oracles.exact_volume_reference(polygon.vertices, candidate.edges, mu)
     assert region.volume == pytest.approx(reference, rel=1e-6, abs=volume_atol(mu) * region.box_volume)
     if fingers <= 3:
-        estimate, error = oracles.monte_carlo_volume(polygon.vertices, candidate.edges, mu, 400, rng)
-        assert abs(region.volume - estimate) <= 5 * error
+        # Monte Carlo: the hit count must be plausible for a binomial with p = volume / box (an
+        # exact two-sided test, since p may be tiny).
+        estimate, _ = oracles.monte_carlo_volume(polygon.vertices, candidate.edges, mu, 400, rng)
+        hits = int(round(estimate / region.box_volume * 400))
+        assert binomtest(hits, 400, min(max(region.fill_fraction, 1e-12), 1 - 1e-12)).pvalue > 1e-6
 
     for l in points[keep][direct][:3]:
         cone = gr.force_cone(polygon, candidate.edges, l, mu)

@@ -49,7 +49,7 @@ def test_closed_form_margins_equal_the_lp_optimum(vertices, mu):
     for combo in combos:
         closed = equilibrium_margins(polygon, np.array([combo]), mu)[0]
         lp = equilibrium_margin(friction_matrix(polygon, combo, mu))
-        assert closed == pytest.approx(lp, abs=1e-8)
+        assert closed == pytest.approx(lp, abs=5e-8)  # the LP backend is accurate to ~1e-8
 
 
 def rectangle_tilted(delta):

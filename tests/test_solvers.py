@@ -17,6 +17,7 @@ KNOWN_QUIRKS = {
     "cvxopt": "interior point without presolve: fails ('solver_error') on some degenerate region LPs",
     "daqp": "solves LPs by proximal iterations: on piece LPs its duality gap (~1e-6) fails graspregion's check",
     "piqp": "at 1e-9 it hits its iteration limit on piece LPs; at its defaults it still fails some of them",
+    "scs": "first-order: on the LPs of single-point pieces (paper, edges 0,1,3) it can end 'optimal_inaccurate'",
 }
 
 
