@@ -9,6 +9,7 @@ edge box (:func:`analyze`, :class:`Region`); then find the finger forces at a pl
 
 from __future__ import annotations
 
+from .closure import primitive_wrenches
 from .exceptions import (
     GraspRegionError,
     InvalidInput,
@@ -19,8 +20,11 @@ from .exceptions import (
     SolverFallbackWarning,
 )
 from .forces import ForceBatch, force_cone, force_residuals, min_norm_forces, min_norm_forces_batch
+from .independent import IndependentBox
+from .placement import OptimalPlacement, optimal_placement
 from .polygon import Polygon
 from .polytope import Polytope
+from .quality import grasp_quality
 from .region import Analysis, Candidate, Piece, Region, analyze
 from .screening import screen
 from .solvers import available_lp_solvers, available_qp_solvers
@@ -32,9 +36,11 @@ __all__ = [
     "Candidate",
     "ForceBatch",
     "GraspRegionError",
+    "IndependentBox",
     "InvalidInput",
     "InvalidPolygon",
     "NotGraspable",
+    "OptimalPlacement",
     "Piece",
     "Polygon",
     "Polytope",
@@ -47,7 +53,10 @@ __all__ = [
     "available_qp_solvers",
     "force_cone",
     "force_residuals",
+    "grasp_quality",
     "min_norm_forces",
     "min_norm_forces_batch",
+    "optimal_placement",
+    "primitive_wrenches",
     "screen",
 ]

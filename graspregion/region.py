@@ -26,9 +26,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from ._combinations import ComplementCombinations
+from .closure import GraspGeometry, check_geometry, validated_placements
 from .cone import span_vectors
-from .exceptions import InvalidInput
+from .exceptions import InvalidInput, NotGraspable
 from .hyperplanes import boundary_hyperplanes
+from .independent import IndependentBox, largest_box
 from .polygon import Polygon
 from .polytope import POLYTOPE_METHODS, Polytope, polytope_from_halfspaces
 from .screening import EdgeCombinations, friction_matrix, screen
@@ -83,6 +85,9 @@ class Region:
         emptiness, interior points and redundancy. See :func:`polytope_from_halfspaces`.
     edges
         The edges the fingers are on, for labels (optional).
+    geometry
+        The object, edges, mu and span vectors (set by :class:`Candidate`), needed for
+        :meth:`force_closure`.
 
     Notes
     -----
@@ -100,11 +105,13 @@ class Region:
         solver: str | None = None,
         edges: tuple[int, ...] | None = None,
         method: str = "enumerate",
+        geometry: GraspGeometry | None = None,
     ) -> None:
         if method not in POLYTOPE_METHODS:
             raise InvalidInput(f"method must be one of {', '.join(POLYTOPE_METHODS)}; got {method!r}")
         self._method = method
         self._edges = edges
+        self._geometry = geometry
         self._A = _readonly(A)
         self._b = _readonly(b)
         self._lengths = _readonly(lengths)
@@ -201,6 +208,44 @@ class Region:
             np.minimum(lowest, distance, out=lowest)
             np.maximum(highest, distance, out=highest)
         return inside & (lowest <= self._tol) & (highest >= -self._tol)
+
+    def force_closure(self, points: ArrayLike, *, method: str = "auto") -> bool | NDArray[np.bool_]:
+        """Whether each placement is a force-closure grasp (beyond the paper).
+
+        The contact wrenches positively span the plane's wrench space: the origin is strictly
+        inside the convex hull of the primitive wrenches. That is the interior of the region,
+        minus degenerate sets (see :mod:`graspregion.closure`).
+
+        Parameters
+        ----------
+        points
+            One ``(n,)`` placement or an ``(m, n)`` array.
+        method
+            ``"auto"``: the characterisation by hyperplane signs and a rank test, vectorised;
+            ``"lp"``: one LP per placement (``max t s.t. W k = 0, k >= t, 1'k = 1``) and the
+            rank test, the reference.
+
+        Returns
+        -------
+        A bool for one placement, else an ``(m,)`` bool array.
+        """
+        geometry = check_geometry(self._geometry)
+        rows = validated_placements(geometry, points)
+        if method not in ("auto", "lp"):
+            raise InvalidInput(f"method must be 'auto' or 'lp', got {method!r}")
+        if method == "lp":
+            closed = geometry.force_closure_lp(rows.reshape(-1, self.fingers), solver=self._solver)
+        else:
+            closed = np.zeros(len(rows.reshape(-1, self.fingers)), dtype=bool)
+            flat = rows.reshape(-1, self.fingers)
+            for start in range(0, len(flat), _CONTAINS_CHUNK):
+                closed[start : start + _CONTAINS_CHUNK] = geometry.force_closure(flat[start : start + _CONTAINS_CHUNK])
+        return bool(closed[0]) if rows.ndim == 1 else closed
+
+    @property
+    def geometry(self) -> GraspGeometry | None:
+        """The object, edges, mu and span vectors behind the region, when known."""
+        return self._geometry
 
     @cached_property
     def failing_sets(self) -> tuple[Polytope | None, Polytope | None]:
@@ -356,6 +401,52 @@ class Candidate:
         """``H``, the ``(2n, J)`` span vectors of the force cone (eq. 7), max entry 1 per column."""
         return _readonly(span_vectors(friction_matrix(self.polygon, self.edges, self.mu)))
 
+    def independent_regions(
+        self, *, around: ArrayLike | None = None, objective: str = "volume", closure: bool = False
+    ) -> IndependentBox:
+        """The largest box of placements, all graspable: one interval per finger (beyond the paper).
+
+        Each finger may then be anywhere in its interval, independently of the others. Exact for
+        any number of fingers (the method is in :mod:`graspregion.independent`): every boundary
+        function is monotone along the edges, so a box is inside the region exactly when its top
+        corner avoids the upper failing set and its bottom corner the lower one; that is ``J^2``
+        small convex problems, one per pair of span vectors.
+
+        Parameters
+        ----------
+        around
+            A placement the box must contain (the largest box *around* it); default anywhere.
+        objective
+            ``"volume"`` (largest product of interval lengths) or ``"width"`` (largest shortest
+            interval).
+        closure
+            Require force closure in the whole box, not only equilibrium.
+
+        Raises
+        ------
+        NotGraspable
+            When no such box exists (for instance ``around`` outside the region, or no force
+            closure anywhere).
+        """
+        region = self.region
+        if closure and not (region.geometry is not None and region.geometry.every_edge_in_play):
+            raise NotGraspable(
+                f"edges {self.edges}: some friction-cone edge never balances, so no grasp is in force closure"
+            )
+        if around is not None:
+            around = _validate.check_placement(around, self.edges, self.polygon)
+        return largest_box(
+            region.A,
+            region.b,
+            region.lengths,
+            self.edges,
+            scale=self.polygon.size,
+            around=around,
+            objective=objective,
+            closure=closure,
+            solver=self.solver,
+        )
+
     @cached_property
     def region(self) -> Region:
         """The graspable finger position region, built on first access (eq. 24)."""
@@ -368,6 +459,7 @@ class Candidate:
             solver=self.solver,
             edges=self.edges,
             method=self.method,
+            geometry=GraspGeometry(self.polygon, self.edges, self.mu, self.span_vectors),
         )
 
 

@@ -1,0 +1,217 @@
+"""Independent contact regions: boxes where each finger may be anywhere in its interval.
+
+Beyond the paper.
+
+A box ``[a, b]`` (``a <= b`` componentwise) is an *independent region* when every placement in it
+is graspable: each finger can be placed anywhere in ``[a_i, b_i]`` on its edge, whatever the
+others do, which makes the grasp robust to positioning error.
+
+Why this is exact and cheap. Every boundary function ``g_j(l) = A[:, j] . l + b[j]`` is monotone
+in each coordinate, with one sign for the whole polygon: ``A[i, j] = s (k_i1 + k_i2) / sqrt(1 + mu^2)``
+where ``s = +1`` for a counter-clockwise polygon and ``-1`` for a clockwise one (moving a finger
+along its edge turns the object's moment one way). With ``G = s g``, every ``G_j`` is
+nondecreasing. A placement fails when all ``G_j > 0`` (an *upper* set) or all ``G_j < 0`` (a
+*lower* set). So a box avoids the first exactly when its top corner ``b`` does, and the second
+exactly when its bottom corner ``a`` does:
+
+    [a, b] inside the region  <=>  min_j G_j(b) <= 0  and  max_k G_k(a) >= 0.
+
+Each condition is a union of half-spaces, one per span vector. For each pair ``(j, k)`` the box
+problem is convex: ``G_j(b) <= 0``, ``G_k(a) >= 0``, ``0 <= a <= b <= L`` (and ``a <= p <= b`` for a
+box around ``p``), maximising the geometric mean of ``b - a`` (volume) or the smallest width
+``min_i (b_i - a_i)`` (an LP). The best of the ``J^2`` pairs is the global optimum, for any number
+of fingers. For force closure the conditions are strict (``< 0``, ``> 0``): they are imposed with
+a margin of ``LENGTH_RTOL * s`` in distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .exceptions import InvalidInput, NotGraspable, SolverError
+from .solvers import run_cvxpy, with_fallbacks
+from .tolerances import LENGTH_RTOL
+
+__all__ = ["IndependentBox", "largest_box"]
+
+OBJECTIVES = ("volume", "width")
+
+
+@dataclass(frozen=True)
+class IndependentBox:
+    """An axis-aligned box of placements, all graspable: finger ``i`` anywhere in ``[lower[i], upper[i]]``.
+
+    Attributes
+    ----------
+    lower, upper
+        ``(n,)`` corners ``a`` and ``b``.
+    edges
+        The fingers' edges.
+    objective
+        ``"volume"`` or ``"width"``: what was maximised.
+    closure
+        Whether the box was asked to be in force closure rather than only equilibrium.
+    pair
+        The span vectors ``(j, k)`` whose half-spaces bound the top and bottom corners.
+    """
+
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    edges: tuple[int, ...]
+    objective: str
+    closure: bool
+    pair: tuple[int, int]
+
+    @property
+    def widths(self) -> NDArray[np.float64]:
+        """``upper - lower``, one interval length per finger."""
+        return self.upper - self.lower
+
+    @property
+    def volume(self) -> float:
+        """``prod(upper - lower)``."""
+        return float(np.prod(self.widths))
+
+    @property
+    def min_width(self) -> float:
+        """The shortest interval."""
+        return float(self.widths.min())
+
+    def contains(self, points: ArrayLike) -> bool | NDArray[np.bool_]:
+        """Whether placements lie in the box (closed)."""
+        x = np.asarray(points, dtype=float)
+        inside = np.all((x >= self.lower) & (x <= self.upper), axis=-1)
+        return bool(inside) if x.ndim == 1 else inside
+
+
+def largest_box(
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    edges: tuple[int, ...],
+    *,
+    scale: float,
+    around: ArrayLike | None = None,
+    objective: str = "volume",
+    closure: bool = False,
+    solver: str | None = None,
+) -> IndependentBox:
+    """The largest box inside the region ``{min_j g_j <= 0 <= max_j g_j}`` within ``[0, L]``.
+
+    Parameters
+    ----------
+    A, b
+        The region's hyperplanes (eq. 14-19).
+    lengths
+        Edge lengths ``L``.
+    scale
+        The object's size (for the force-closure margin).
+    around
+        A placement the box must contain; default: the largest box anywhere.
+    objective
+        ``"volume"`` (default) or ``"width"`` (the smallest interval).
+    closure
+        Require force closure (strict inequalities, with a margin) instead of equilibrium.
+    solver
+        cvxpy solver for the pair problems; default Clarabel, with fallbacks.
+
+    Raises
+    ------
+    NotGraspable
+        When no box (not even a point) satisfies the conditions, e.g. ``around`` outside the region.
+    """
+    if objective not in OBJECTIVES:
+        raise InvalidInput(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float)
+    n, J = A.shape
+    if J == 0:
+        raise NotGraspable(f"edges {edges} have no span vectors: no placement is graspable")
+    sign = 1.0 if np.all(A >= -1e-12 * np.abs(A).max()) else -1.0
+    if sign < 0 and not np.all(A <= 1e-12 * np.abs(A).max()):  # pragma: no cover - impossible for a polygon
+        raise InvalidInput("the hyperplanes are not monotone: A must have one sign")
+    norms = np.linalg.norm(A, axis=0)
+    G_A, G_b = sign * A / norms, sign * b / norms  # nondecreasing, in distance units
+    # Strictly beyond force_closure's own tolerance (LENGTH_RTOL * scale), whatever the rounding.
+    margin = 10 * LENGTH_RTOL * scale if closure else 0.0
+    point = None if around is None else np.asarray(around, dtype=float)
+    if point is not None and point.shape != (n,):
+        raise InvalidInput(f"around must have {n} coordinates, got shape {point.shape}")
+
+    best: tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[int, int]] | None = None
+    for j in range(J):
+        for k in range(J):
+            found = _pair_box(G_A[:, j], G_b[j], G_A[:, k], G_b[k], lengths, margin, point, objective, solver)
+            if found is not None and (best is None or found[0] > best[0] + 1e-12 * abs(found[0])):
+                best = (found[0], found[1], found[2], (j, k))
+    if best is None:
+        where = "" if point is None else f" containing l = {point.tolist()}"
+        raise NotGraspable(
+            f"no box of placements on edges {edges}{where} is {'in force closure' if closure else 'graspable'}"
+        )
+    _, lower, upper, pair = best
+    return IndependentBox(lower=lower, upper=upper, edges=edges, objective=objective, closure=closure, pair=pair)
+
+
+def _pair_box(
+    top_a: NDArray[np.float64],
+    top_b: float,
+    bottom_a: NDArray[np.float64],
+    bottom_b: float,
+    lengths: NDArray[np.float64],
+    margin: float,
+    point: NDArray[np.float64] | None,
+    objective: str,
+    solver: str | None,
+) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
+    """The best box whose top corner satisfies ``G_j <= -margin`` and bottom ``G_k >= margin``."""
+    # Quick infeasibility: the top corner can go no lower than the bottom of the box range.
+    lowest_top = point if point is not None else np.zeros_like(lengths)
+    highest_bottom = point if point is not None else lengths
+    if top_a @ lowest_top + top_b > -margin + 1e-15 or bottom_a @ highest_bottom + bottom_b < margin - 1e-15:
+        return None
+
+    def solve(goal_name: str) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
+        def attempt(name: str) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
+            import cvxpy as cp
+
+            lower = cp.Variable(len(lengths))
+            upper = cp.Variable(len(lengths))
+            constraints = [
+                lower >= 0,
+                upper <= lengths,
+                upper >= lower,
+                top_a @ upper + top_b <= -margin,
+                bottom_a @ lower + bottom_b >= margin,
+            ]
+            if point is not None:
+                constraints += [lower <= point, upper >= point]
+            goal = cp.geo_mean(upper - lower) if goal_name == "volume" else cp.min(upper - lower)
+            problem = cp.Problem(cp.Maximize(goal), constraints)
+            try:
+                run_cvxpy(problem, name)
+            except SolverError:
+                if problem.status in ("infeasible", "infeasible_inaccurate"):
+                    return None
+                raise
+            return float(problem.value), np.asarray(lower.value, dtype=float), np.asarray(upper.value, dtype=float)
+
+        return with_fallbacks(solver, attempt)[0]
+
+    # The width LP first: it is robust, and when the widest box is flat the volume is 0 and the
+    # geometric-mean problem would have no interior for an interior-point method.
+    result = solve("width")
+    if result is not None and objective == "volume" and result[0] > LENGTH_RTOL * float(lengths.max()):
+        result = solve("volume")
+    if result is None:
+        return None
+    value, lower, upper = result
+    # Clip rounding so that the box is inside [0, L] and a <= b exactly.
+    lower = np.clip(lower, 0.0, lengths)
+    upper = np.clip(np.maximum(upper, lower), 0.0, lengths)
+    widths = upper - lower
+    score = float(np.prod(widths) ** (1 / len(widths))) if objective == "volume" else float(widths.min())
+    return score, lower, upper
