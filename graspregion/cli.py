@@ -94,7 +94,35 @@ def _build_parser() -> argparse.ArgumentParser:
         default=200,
         help="list at most this many candidates (and rejected combinations) in the table and JSON (default 200)",
     )
+    analyze_cmd.add_argument(
+        "--closure", action="store_true", help="also say which candidates have force-closure grasps, and their volume"
+    )
     analyze_cmd.set_defaults(run=_analyze)
+
+    plan_cmd = commands.add_parser("plan", help="best placements and independent regions, candidate by candidate")
+    plan_cmd.add_argument("file", help="problem file")
+    plan_cmd.add_argument("--fingers", type=int, required=True, help="number of fingers")
+    plan_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
+    plan_cmd.add_argument(
+        "--objective",
+        choices=["min-force", "epsilon-l1", "epsilon-linf"],
+        default="min-force",
+        help="least grip force (default) or largest Ferrari-Canny epsilon",
+    )
+    plan_cmd.add_argument(
+        "--wrench", type=_number_list(float, "--wrench"), default=[0.0, 0.0, 0.0], help="external wrench fx,fy,tau"
+    )
+    plan_cmd.add_argument(
+        "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
+    )
+    plan_cmd.add_argument(
+        "--closure", action="store_true", help="independent regions in force closure, not only equilibrium"
+    )
+    plan_cmd.add_argument(
+        "--top", type=_positive_int, default=10, help="print the best this many candidates (default 10)"
+    )
+    plan_cmd.add_argument("--json", metavar="PATH", help="write the plans as JSON to PATH, or - for stdout")
+    plan_cmd.set_defaults(run=_plan)
 
     check_cmd = commands.add_parser("check", help="check one placement and print its forces")
     check_cmd.add_argument("file", help="problem file")
@@ -153,17 +181,20 @@ def _analyze(args: argparse.Namespace) -> int:
     rows = []
     for candidate in analysis.candidates[: args.limit]:
         region = candidate.region
-        rows.append(
-            (
-                candidate.edges,
-                candidate.span_vectors.shape[1],
-                region.volume,
-                region.box_volume,
-                f"{100 * region.fill_fraction:.2f}%",
-            )
+        row: tuple[object, ...] = (
+            candidate.edges,
+            candidate.span_vectors.shape[1],
+            region.volume,
+            region.box_volume,
+            f"{100 * region.fill_fraction:.2f}%",
         )
+        if args.closure:
+            closes = region.geometry is not None and region.geometry.every_edge_in_play and region.volume > 0
+            row += (f"yes, volume {region.volume:.6g}" if closes else "no",)
+        rows.append(row)
+    headers = ["edges", "J", "volume", "box volume", "fill"] + (["force closure"] if args.closure else [])
     if rows:
-        print(format_table(["edges", "J", "volume", "box volume", "fill"], rows))
+        print(format_table(headers, rows))
     if len(analysis.candidates) > args.limit:
         print(f"  ... showing the first {args.limit:,} of {len(analysis.candidates):,} candidates (see --limit)")
     if analysis.rejected:
@@ -175,6 +206,82 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}")
     if args.plot:
         print(f"wrote {args.plot}")
+    return 0
+
+
+def _plan(args: argparse.Namespace) -> int:
+    from .placement import optimal_placement
+
+    polygon, mu = _load(args.file, args.mu)
+    if len(args.wrench) != 3:
+        raise InvalidInput(f"--wrench needs three numbers fx,fy,tau, got {len(args.wrench)}")
+    if args.json and args.json != "-":
+        check_writable(args.json)
+    analysis = analyze(polygon, args.fingers, mu)
+    plans = []
+    for candidate in analysis.candidates:
+        try:
+            best = optimal_placement(
+                polygon, candidate, wrench=args.wrench, objective=args.objective, min_normal=args.min_normal
+            )
+        except NotGraspable:
+            continue
+        plans.append((candidate, best))
+    smaller_is_better = args.objective == "min-force"
+    plans.sort(key=lambda item: item[1].value if smaller_is_better else -item[1].value)
+    results = []
+    for candidate, best in plans[: args.top]:
+        try:
+            box = candidate.independent_regions(closure=args.closure)
+        except NotGraspable:
+            box = None
+        results.append((candidate, best, box))
+    if args.json:
+        data = {
+            "input": {
+                "vertices": polygon.vertices.tolist(),
+                "mu": mu,
+                "fingers": args.fingers,
+                "objective": args.objective,
+                "wrench": args.wrench,
+            },
+            "plans": [
+                {
+                    "edges": list(candidate.edges),
+                    "placement": best.placement.tolist(),
+                    "forces": best.forces.tolist(),
+                    "value": best.value,
+                    "certified_gap": best.certified_gap,
+                    "method": best.method,
+                    "independent_region": None
+                    if box is None
+                    else {"lower": box.lower.tolist(), "upper": box.upper.tolist(), "volume": box.volume},
+                }
+                for candidate, best, box in results
+            ],
+        }
+        if args.json == "-":
+            json.dump(data, sys.stdout, indent=2, allow_nan=False)
+            sys.stdout.write("\n")
+            return 0
+        write_json(data, args.json)
+    unit = "|F|" if smaller_is_better else args.objective
+    found = f"{len(plans)} of {len(analysis.candidates)} candidates have a placement"
+    print(f"{found}; best {len(results)} by {args.objective}:")
+    rows = []
+    for candidate, best, box in results:
+        interval = (
+            "-" if box is None else " ".join(f"[{a:.3g}, {b:.3g}]" for a, b in zip(box.lower, box.upper, strict=True))
+        )
+        gap = f" (+-{best.certified_gap:.2g})" if best.certified_gap else ""
+        rows.append(
+            (candidate.edges, f"{best.value:.6g}{gap}", ", ".join(f"{v:.4g}" for v in best.placement), interval)
+        )
+    if rows:
+        kind = "force closure" if args.closure else "equilibrium"
+        print(format_table(["edges", unit, "best placement l", f"independent intervals ({kind})"], rows))
+    if args.json:
+        print(f"wrote {args.json}")
     return 0
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import InvalidInput, NotGraspable, SolverError
-from .solvers import run_cvxpy, with_fallbacks
+from .solvers import CONIC_FALLBACKS, LP_FALLBACKS, run_cvxpy, with_fallbacks
 from .tolerances import LENGTH_RTOL
 
 __all__ = ["IndependentBox", "largest_box"]
@@ -153,6 +153,10 @@ def largest_box(
             f"no box of placements on edges {edges}{where} is {'in force closure' if closure else 'graspable'}"
         )
     _, lower, upper, pair = best
+    # Corners within rounding of an edge's end are put on it.
+    snap = 10 * LENGTH_RTOL * scale
+    lower = np.where(lower <= snap, 0.0, lower)
+    upper = np.where(upper >= lengths - snap, lengths, upper)
     return IndependentBox(lower=lower, upper=upper, edges=edges, objective=objective, closure=closure, pair=pair)
 
 
@@ -189,7 +193,9 @@ def _pair_box(
             ]
             if point is not None:
                 constraints += [lower <= point, upper >= point]
-            goal = cp.geo_mean(upper - lower) if goal_name == "volume" else cp.min(upper - lower)
+            # sum(log) rather than geo_mean: Clarabel's exponential cone stays accurate where the
+            # geo_mean chain of second-order cones stalls on boxes touching an edge's end.
+            goal = cp.sum(cp.log(upper - lower)) if goal_name == "volume" else cp.min(upper - lower)
             problem = cp.Problem(cp.Maximize(goal), constraints)
             try:
                 run_cvxpy(problem, name)
@@ -199,7 +205,8 @@ def _pair_box(
                 raise
             return float(problem.value), np.asarray(lower.value, dtype=float), np.asarray(upper.value, dtype=float)
 
-        return with_fallbacks(solver, attempt)[0]
+        chain = CONIC_FALLBACKS if goal_name == "volume" else LP_FALLBACKS
+        return with_fallbacks(solver, attempt, fallbacks=chain)[0]
 
     # The width LP first: it is robust, and when the widest box is flat the volume is 0 and the
     # geometric-mean problem would have no interior for an interior-point method.

@@ -643,3 +643,152 @@ def plot_analysis(analysis: Analysis, *, max_candidates: int = 12) -> dict[str, 
     heading = f"{analysis.fingers} fingers, $\\mu$ = {analysis.mu:g}: {count} candidate{'s' if count != 1 else ''}"
     figure.suptitle(heading + suffix)
     return {"figure": figure, "axes": axes, "panels": panels}
+
+
+# ------------------------------------------------------------------------------ beyond the paper
+def quality_map(
+    polygon: Polygon,
+    candidate: Candidate,
+    mu: float | None = None,
+    ax: Any = None,
+    *,
+    measure: str = "epsilon-l1",
+    slice_at: tuple[int, float] | None = None,
+    resolution: int = 40,
+    wrench: ArrayLike = (0.0, 0.0, 0.0),
+    min_normal: float = 1.0,
+) -> dict[str, Any]:
+    """Heat map of a grasp quality over a 2-finger region, or over a slice of a 3-finger one.
+
+    Parameters
+    ----------
+    polygon, candidate
+        The object and the edge combination.
+    mu
+        Friction coefficient; default the candidate's.
+    measure
+        ``"epsilon-l1"``, ``"epsilon-linf"`` or ``"min-force"`` (:func:`graspregion.grasp_quality`).
+    slice_at
+        For 3 fingers: ``(finger, position)`` held fixed; default the first finger at the middle of
+        its edge.
+    resolution
+        Cells per axis.
+    wrench, min_normal
+        For ``"min-force"``.
+
+    Returns
+    -------
+    ``{"ax", "mesh", "colorbar", "values", "axes", "fixed"}``: ``values[j, i]`` is the measure at
+    ``(axes[0][i], axes[1][j])`` (NaN where it is 0 or infinite, i.e. no force closure or no holding
+    forces); ``fixed`` the ``(finger, position)`` of a slice, or None.
+    """
+    from .quality import grasp_quality
+
+    region = candidate.region
+    friction = candidate.mu if mu is None else mu
+    if region.fingers not in (2, 3):
+        raise InvalidInput(f"quality_map draws 2 fingers or a slice of 3, not {region.fingers}")
+    if isinstance(resolution, bool) or not isinstance(resolution, int) or not 2 <= resolution <= 1000:
+        raise InvalidInput(f"resolution must be an integer from 2 to 1000, got {resolution!r}")
+    L = region.lengths
+    fixed = None
+    free = [0, 1]
+    if region.fingers == 3:
+        finger, position = slice_at if slice_at is not None else (0, float(L[0]) / 2)
+        if finger not in (0, 1, 2) or not 0 <= position <= L[finger]:
+            raise InvalidInput(f"slice_at must be (finger 0-2, position on its edge), got {slice_at!r}")
+        fixed = (int(finger), float(position))
+        free = [i for i in range(3) if i != finger]
+    ax = _axes(ax)
+    axes = [(np.arange(resolution) + 0.5) / resolution * L[i] for i in free]
+    grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 2)
+    placements = np.zeros((len(grid), region.fingers))
+    placements[:, free] = grid
+    if fixed is not None:
+        placements[:, fixed[0]] = fixed[1]
+    values = grasp_quality(
+        polygon, candidate.edges, placements, friction, measure=measure, wrench=wrench, min_normal=min_normal
+    )
+    values = values.reshape(resolution, resolution)
+    shown = np.where(np.isfinite(values) & (values > 0), values, np.nan)
+    mesh = ax.pcolormesh(
+        np.linspace(0, L[free[0]], resolution + 1),
+        np.linspace(0, L[free[1]], resolution + 1),
+        np.ma.masked_invalid(shown),
+        cmap="viridis" if measure != "min-force" else "viridis_r",
+        shading="flat",
+    )
+    unit = "force units" if measure == "min-force" else "wrench units"
+    colorbar = ax.figure.colorbar(mesh, ax=ax, label=f"{measure} ({unit})")
+    inside = np.asarray(region.contains(placements)).reshape(resolution, resolution).astype(float)
+    ax.contour(axes[0], axes[1], inside, levels=[0.5], colors="white", linewidths=1.0)
+    ax.add_patch(Rectangle((0, 0), L[free[0]], L[free[1]], fill=False, edgecolor="black", lw=1.2))
+    ax.set_xlim(0, L[free[0]])
+    ax.set_ylim(0, L[free[1]])
+    ax.set_aspect("equal")
+    ax.set_xlabel(_label(candidate.edges, free[0]))
+    ax.set_ylabel(_label(candidate.edges, free[1]))
+    where = "" if fixed is None else f", $l_{{{candidate.edges[fixed[0]]}}}$ = {fixed[1]:.3g}"
+    ax.set_title(f"{measure}, edges {', '.join(map(str, candidate.edges))}{where} (white: region boundary)")
+    return {"ax": ax, "mesh": mesh, "colorbar": colorbar, "values": values, "axes": axes, "fixed": fixed}
+
+
+def plot_box(region: Region, box: Any, ax: Any = None) -> dict[str, Any]:
+    """Draw an independent box (:meth:`Candidate.independent_regions`) over its region.
+
+    The region is drawn by :func:`plot_region` (2 or 3 fingers), then the box: a rectangle, or the
+    12 edges of a cuboid.
+
+    Returns
+    -------
+    What :func:`plot_region` returned, plus ``"box"``: the patch (2 fingers) or the edge lines.
+    """
+    drawn = plot_region(region, ax)
+    ax = drawn["ax"]
+    low, high = np.asarray(box.lower), np.asarray(box.upper)
+    label = f"independent box ({box.objective}{', force closure' if box.closure else ''})"
+    if region.fingers == 2:
+        patch = Rectangle(tuple(low), *(high - low), fill=False, edgecolor=OKABE_ITO[4], lw=2.5, zorder=6, label=label)
+        ax.add_patch(patch)
+        drawn["box"] = patch
+    else:
+        corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])])
+        lines: list[Any] = []
+        for i, p in enumerate(corners):
+            for q in corners[i + 1 :]:
+                if np.sum(~np.isclose(p, q)) == 1:
+                    (line,) = ax.plot(
+                        *np.array([p, q]).T, color=OKABE_ITO[4], lw=2.0, label=label if not lines else None
+                    )
+                    lines.append(line)
+        drawn["box"] = lines
+    ax.legend(loc="best", fontsize=7)
+    return drawn
+
+
+def plot_box_on_object(polygon: Polygon, box: Any, ax: Any = None) -> dict[str, Any]:
+    """Draw an independent box as one interval per finger on the object.
+
+    Returns
+    -------
+    ``{"ax", "object", "segments"}``: ``segments[i]`` is finger ``i``'s interval line.
+    """
+    ax = _axes(ax)
+    drawn = plot_polygon(polygon, ax)
+    segments = []
+    for i, edge in enumerate(box.edges):
+        ends = polygon.contact_points((edge, edge), [box.lower[i], box.upper[i]])
+        (line,) = ax.plot(
+            ends[:, 0],
+            ends[:, 1],
+            color=OKABE_ITO[i % len(OKABE_ITO)],
+            lw=7,
+            solid_capstyle="butt",
+            zorder=5,
+            label=f"finger {i} anywhere in [{box.lower[i]:.3g}, {box.upper[i]:.3g}] on edge {edge}",
+        )
+        segments.append(line)
+    kind = "force closure" if box.closure else "equilibrium"
+    ax.set_title(f"Independent contact regions ({kind}): each finger anywhere in its interval")
+    ax.legend(loc="best", fontsize=7)
+    return {"ax": ax, "object": drawn, "segments": segments}

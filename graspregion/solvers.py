@@ -55,6 +55,8 @@ DEFAULT_LP_SOLVER = "clarabel"
 #: comes first: it returns basic solutions and copes with the degenerate, nearly parallel
 #: constraints of thin pieces, where an interior-point method occasionally stalls.
 LP_FALLBACKS = ("highs", "scipy", "scs", "ecos", "osqp")
+#: The backends of :data:`LP_FALLBACKS` that also handle exponential and second-order cones.
+CONIC_FALLBACKS = ("ecos", "scs")
 #: Chosen by measurement (``python -m benchmarks.qp_default``, 200 force QPs from four polygons,
 #: with and without gravity, settings below): Clarabel solved 200/200 with raw residuals at most
 #: 2e-12 in 0.34 ms median; HiGHS 200/200, 2e-14, 1.15 ms; SCS 199/200, 0.59 ms; OSQP 197/200,
@@ -270,12 +272,17 @@ def solve_lp(
 
 
 def with_fallbacks(
-    solver: str | None, attempt: Callable[[str], T], *, prefer: str = DEFAULT_LP_SOLVER
+    solver: str | None,
+    attempt: Callable[[str], T],
+    *,
+    prefer: str = DEFAULT_LP_SOLVER,
+    fallbacks: tuple[str, ...] = LP_FALLBACKS,
 ) -> tuple[T, tuple[tuple[str, str], ...]]:
     """Run ``attempt(name)`` with the pinned LP solver, or along the fallback chain when unpinned.
 
     Unpinned, ``prefer`` (default :data:`DEFAULT_LP_SOLVER`) is tried first, then
-    :data:`LP_FALLBACKS` in order.
+    ``fallbacks`` (default :data:`LP_FALLBACKS`) in order; pass :data:`CONIC_FALLBACKS` for
+    problems with exponential or second-order cones.
 
     Returns
     -------
@@ -290,7 +297,7 @@ def with_fallbacks(
         return attempt(resolve_lp_solver(solver)), ()
     installed = available_lp_solvers()
     first = prefer if prefer in installed else DEFAULT_LP_SOLVER
-    chain = [first] + [name for name in (DEFAULT_LP_SOLVER, *LP_FALLBACKS) if name in installed and name != first]
+    chain = [first] + [name for name in (DEFAULT_LP_SOLVER, *fallbacks) if name in installed and name != first]
     failures: list[SolverError] = []
     for name in dict.fromkeys(chain):
         try:
