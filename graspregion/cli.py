@@ -168,7 +168,11 @@ def _analyze(args: argparse.Namespace) -> int:
     analysis = analyze(polygon, args.fingers, mu, solver=args.solver)
     if args.plot:
         _write_plot(args.plot, lambda plot: plot.plot_analysis(analysis)["figure"])
-    data = analysis_to_dict(analysis, solver=args.solver or "clarabel", limit=args.limit) if args.json else None
+    data = (
+        analysis_to_dict(analysis, solver=args.solver or "clarabel", limit=args.limit, closure=args.closure)
+        if args.json
+        else None
+    )
     if args.json == "-":
         json.dump(data, sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
@@ -189,8 +193,8 @@ def _analyze(args: argparse.Namespace) -> int:
             f"{100 * region.fill_fraction:.2f}%",
         )
         if args.closure:
-            closes = region.geometry is not None and region.geometry.every_edge_in_play and region.volume > 0
-            row += (f"yes, volume {region.volume:.6g}" if closes else "no",)
+            closure_volume = region.force_closure_volume
+            row += (f"yes, volume {closure_volume:.6g}" if closure_volume > 0 else "no",)
         rows.append(row)
     headers = ["edges", "J", "volume", "box volume", "fill"] + (["force closure"] if args.closure else [])
     if rows:
@@ -270,9 +274,9 @@ def _plan(args: argparse.Namespace) -> int:
     print(f"{found}; best {len(results)} by {args.objective}:")
     rows = []
     for candidate, best, box in results:
-        interval = (
-            "-" if box is None else " ".join(f"[{a:.3g}, {b:.3g}]" for a, b in zip(box.lower, box.upper, strict=True))
-        )
+        # Rounded to 1e-5 of the object's size: a corner 2e-8 from an edge's end prints as 0.
+        shown = "-" if box is None else np.round(np.vstack([box.lower, box.upper]) / polygon.size, 5) * polygon.size
+        interval = shown if isinstance(shown, str) else " ".join(f"[{a:.3g}, {b:.3g}]" for a, b in shown.T)
         gap = f" (+-{best.certified_gap:.2g})" if best.certified_gap else ""
         rows.append(
             (candidate.edges, f"{best.value:.6g}{gap}", ", ".join(f"{v:.4g}" for v in best.placement), interval)

@@ -2,11 +2,12 @@
 
 Each finger contributes two *primitive wrenches*, one per friction-cone edge: the force
 ``ê_ic = e_ic * sqrt(1 + mu^2)`` (scaled to a unit normal component) and its torque about the
-object's reference point divided by a characteristic length ``rho`` (default the object's size),
-``w_ic = (ê_ic, (r_i - c) x ê_ic / rho)``. The grasp is in *force closure* when the primitive
-wrenches positively span the plane's wrench space R^3, equivalently when the origin lies strictly
-inside their convex hull: they span R^3 linearly (rank 3) and some strictly positive combination
-of them vanishes.
+object's centroid ``c`` (its centre of mass, where a disturbance such as gravity acts) divided
+by a characteristic length ``rho`` (default the object's size): ``w_ic = (ê_ic, (r_i - c) x ê_ic
+/ rho)``. The grasp is in *force closure* when the primitive wrenches positively span the
+plane's wrench space R^3, equivalently when the origin lies strictly inside their convex hull:
+they span R^3 linearly (rank 3) and some strictly positive combination of them vanishes. Force
+closure does not depend on ``c`` or ``rho``; the quality measures do.
 
 Relation to the equilibrium region (:class:`graspregion.Region`, eq. 24). Let ``k = H alpha`` be
 the balancing force components (eq. 7) and ``g_j(l)`` the boundary functions (eq. 19). The
@@ -67,7 +68,7 @@ def primitive_wrenches(
     placements = np.asarray(l, dtype=float)
     rows = np.atleast_2d(placements)
     cones = polygon.friction_edges(mu)[list(edges)] * np.hypot(1.0, mu)  # (n, 2, 2) unit normal part
-    arms = polygon.contact_points(edges, rows) - polygon.reference_point  # (m, n, 2)
+    arms = polygon.contact_points(edges, rows) - polygon.centroid  # (m, n, 2)
     torques = arms[:, :, None, 0] * cones[None, :, :, 1] - arms[:, :, None, 1] * cones[None, :, :, 0]
     forces = np.broadcast_to(cones.reshape(1, -1, 2), (len(rows), 2 * len(edges), 2))
     wrenches = np.concatenate([forces.transpose(0, 2, 1), torques.reshape(len(rows), 1, -1) / rho], axis=1)

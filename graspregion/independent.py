@@ -144,7 +144,7 @@ def largest_box(
     best: tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[int, int]] | None = None
     for j in range(J):
         for k in range(J):
-            found = _pair_box(G_A[:, j], G_b[j], G_A[:, k], G_b[k], lengths, margin, point, objective, solver)
+            found = _pair_box(G_A[:, j], G_b[j], G_A[:, k], G_b[k], lengths, margin, scale, point, objective, solver)
             if found is not None and (best is None or found[0] > best[0] + 1e-12 * abs(found[0])):
                 best = (found[0], found[1], found[2], (j, k))
     if best is None:
@@ -153,10 +153,6 @@ def largest_box(
             f"no box of placements on edges {edges}{where} is {'in force closure' if closure else 'graspable'}"
         )
     _, lower, upper, pair = best
-    # Corners within rounding of an edge's end are put on it.
-    snap = 10 * LENGTH_RTOL * scale
-    lower = np.where(lower <= snap, 0.0, lower)
-    upper = np.where(upper >= lengths - snap, lengths, upper)
     return IndependentBox(lower=lower, upper=upper, edges=edges, objective=objective, closure=closure, pair=pair)
 
 
@@ -167,11 +163,17 @@ def _pair_box(
     bottom_b: float,
     lengths: NDArray[np.float64],
     margin: float,
+    scale: float,
     point: NDArray[np.float64] | None,
     objective: str,
     solver: str | None,
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
-    """The best box whose top corner satisfies ``G_j <= -margin`` and bottom ``G_k >= margin``."""
+    """The best box whose top corner satisfies ``G_j <= -margin`` and bottom ``G_k >= margin``.
+
+    The solver's corners are then snapped to an edge's end when within ``10 * LENGTH_RTOL *
+    scale`` of it, and moved back onto the right side of their hyperplanes, which solver
+    tolerance and snapping can leave them ~1e-8 beyond: the box returned is inside the region.
+    """
     # Quick infeasibility: the top corner can go no lower than the bottom of the box range.
     lowest_top = point if point is not None else np.zeros_like(lengths)
     highest_bottom = point if point is not None else lengths
@@ -216,9 +218,18 @@ def _pair_box(
     if result is None:
         return None
     value, lower, upper = result
-    # Clip rounding so that the box is inside [0, L] and a <= b exactly.
-    lower = np.clip(lower, 0.0, lengths)
-    upper = np.clip(np.maximum(upper, lower), 0.0, lengths)
+    snap = 10 * LENGTH_RTOL * scale
+    lower = np.clip(np.where(lower <= snap, 0.0, lower), 0.0, lengths)
+    upper = np.clip(np.where(upper >= lengths - snap, lengths, upper), lower, lengths)
+    # top_a and bottom_a are unit vectors with nonnegative entries, so stepping a corner along
+    # them changes its G by exactly the step: the smallest move that restores the constraint.
+    cushion = 1e-3 * LENGTH_RTOL * scale
+    excess = float(top_a @ upper + top_b + margin)
+    if excess > 0:
+        upper = np.maximum(upper - (excess + cushion) * top_a, lower)
+    deficit = float(margin - (bottom_a @ lower + bottom_b))
+    if deficit > 0:
+        lower = np.minimum(lower + (deficit + cushion) * bottom_a, upper)
     widths = upper - lower
     score = float(np.prod(widths) ** (1 / len(widths))) if objective == "volume" else float(widths.min())
     return score, lower, upper

@@ -136,11 +136,14 @@ def _array(values: np.ndarray) -> Any:
     return np.asarray(values, dtype=float).tolist()
 
 
-def analysis_to_dict(analysis: Analysis, *, solver: str | None = None, limit: int | None = None) -> dict[str, Any]:
+def analysis_to_dict(
+    analysis: Analysis, *, solver: str | None = None, limit: int | None = None, closure: bool = False
+) -> dict[str, Any]:
     """The result of an analysis, as JSON-ready data.
 
     Each listed candidate's span vectors, hyperplanes, volume and pieces (with vertices) are
-    included, which builds its region. ``limit`` lists only the first that many candidates and
+    included, which builds its region; with ``closure``, also ``force_closure_volume``
+    (:attr:`Region.force_closure_volume`). ``limit`` lists only the first that many candidates and
     rejected combinations; ``candidate_count``, ``rejected_count`` and ``truncated`` say so.
     """
     polygon = analysis.polygon
@@ -157,6 +160,7 @@ def analysis_to_dict(analysis: Analysis, *, solver: str | None = None, limit: in
                 "volume": region.volume,
                 "box_volume": region.box_volume,
                 "fill_fraction": region.fill_fraction,
+                **({"force_closure_volume": region.force_closure_volume} if closure else {}),
                 "pieces": [
                     {
                         "label": piece.label,

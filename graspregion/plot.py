@@ -589,7 +589,7 @@ def plot_force_map(
     edges_x = np.linspace(0, L[0], resolution + 1)
     edges_y = np.linspace(0, L[1], resolution + 1)
     mesh = ax.pcolormesh(edges_x, edges_y, np.ma.masked_invalid(values), cmap="viridis", shading="flat")
-    colorbar = ax.figure.colorbar(mesh, ax=ax, label="minimum-norm |F| (force units)")
+    colorbar = _colorbar(ax, mesh, "minimum-norm |F| (force units)")
     for piece in region.pieces:
         if len(piece.vertices) >= 3:
             ax.add_patch(
@@ -646,6 +646,14 @@ def plot_analysis(analysis: Analysis, *, max_candidates: int = 12) -> dict[str, 
 
 
 # ------------------------------------------------------------------------------ beyond the paper
+def _colorbar(ax: Any, mesh: Any, label: str) -> Any:
+    """A colour bar as tall as an equal-aspect map, not as tall as its figure cell."""
+    from mpl_toolkits.axes_grid1 import make_axes_locatable
+
+    bar_ax = make_axes_locatable(ax).append_axes("right", size="4%", pad=0.08)
+    return ax.figure.colorbar(mesh, cax=bar_ax, label=label)
+
+
 def quality_map(
     polygon: Polygon,
     candidate: Candidate,
@@ -719,7 +727,7 @@ def quality_map(
         shading="flat",
     )
     unit = "force units" if measure == "min-force" else "wrench units"
-    colorbar = ax.figure.colorbar(mesh, ax=ax, label=f"{measure} ({unit})")
+    colorbar = _colorbar(ax, mesh, f"{measure} ({unit})")
     inside = np.asarray(region.contains(placements)).reshape(resolution, resolution).astype(float)
     ax.contour(axes[0], axes[1], inside, levels=[0.5], colors="white", linewidths=1.0)
     ax.add_patch(Rectangle((0, 0), L[free[0]], L[free[1]], fill=False, edgecolor="black", lw=1.2))
@@ -789,6 +797,6 @@ def plot_box_on_object(polygon: Polygon, box: Any, ax: Any = None) -> dict[str, 
         )
         segments.append(line)
     kind = "force closure" if box.closure else "equilibrium"
-    ax.set_title(f"Independent contact regions ({kind}): each finger anywhere in its interval")
+    ax.set_title(f"Independent contact regions ({kind})")
     ax.legend(loc="best", fontsize=7)
     return {"ax": ax, "object": drawn, "segments": segments}

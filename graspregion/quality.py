@@ -15,10 +15,10 @@ Measures
     every normal force at least ``min_normal`` (:func:`graspregion.min_norm_forces`); ``inf``
     where none do. Smaller is better.
 
-Wrenches are ``(f_x, f_y, torque / rho)``: torques about the object's reference point divided by
-the characteristic length ``rho`` (``torque_scale``, default the object's size), so that a unit
-of torque weighs like a unit of force applied at distance ``rho``. Forces are scaled to unit normal
-components. The epsilons are 0 where the grasp is not in force closure.
+Wrenches are ``(f_x, f_y, torque / rho)``: torques about the object's centroid (its centre of
+mass) divided by the characteristic length ``rho`` (``torque_scale``, default the object's size,
+:attr:`Polygon.size`), so that a unit of torque weighs like a unit of force applied at distance
+``rho``. Forces are scaled to unit normal components. The epsilons are 0 where the grasp is not in force closure.
 """
 
 from __future__ import annotations

@@ -242,6 +242,19 @@ class Region:
                 closed[start : start + _CONTAINS_CHUNK] = geometry.force_closure(flat[start : start + _CONTAINS_CHUNK])
         return bool(closed[0]) if rows.ndim == 1 else closed
 
+    @cached_property
+    def force_closure_volume(self) -> float:
+        """Measure of the force-closure placements (beyond the paper).
+
+        The force-closure set is the region's interior minus sets of measure zero, or nothing
+        (see :mod:`graspregion.closure`): so its measure is :attr:`volume` when the interior
+        point of some full-dimensional piece is in force closure, and 0 otherwise.
+        """
+        if self.volume == 0.0 or self._geometry is None or not self._geometry.every_edge_in_play:
+            return 0.0
+        centres = [piece.interior_point for piece in self.pieces if piece.dim == self.fingers]
+        return self.volume if centres and bool(np.any(self.force_closure(np.array(centres)))) else 0.0
+
     @property
     def geometry(self) -> GraspGeometry | None:
         """The object, edges, mu and span vectors behind the region, when known."""

@@ -1,6 +1,7 @@
 """The command line, run as a subprocess exactly as a user would."""
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -223,3 +224,65 @@ def test_output_files_get_ordinary_permissions(tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask
+
+
+def test_analyze_closure_reports_force_closure_volumes():
+    result = run("analyze", PAPER_FILE, "--fingers", "2", "--mu", "0.5", "--closure")
+    assert result.returncode == 0, result.stderr
+    assert "force closure" in result.stdout
+    assert "yes, volume 26.875" in result.stdout  # the (1, 3) band: 66 - 2 * 19.5625
+    data = json.loads(run("analyze", PAPER_FILE, "--fingers", "2", "--mu", "0.5", "--closure", "--json", "-").stdout)
+    volumes = {tuple(c["edges"]): c["force_closure_volume"] for c in data["candidates"]}
+    assert volumes[(1, 3)] == pytest.approx(26.875, rel=1e-9)
+    frictionless = run("analyze", PAPER_FILE, "--fingers", "3", "--mu", "0", "--closure").stdout
+    assert frictionless.count(" no\n") == 3
+
+
+def test_plan_prints_the_best_placements_and_boxes():
+    result = run("plan", PAPER_FILE, "--fingers", "2", "--mu", "0.5")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0] == "3 of 3 candidates have a placement; best 3 by min-force:"
+    assert "1.41421" in result.stdout  # the unit-normal squeeze of the opposed edges 1 and 3
+    # The 2.5 x 2.5 square in the band 3.5 <= l_1 + l_3 <= 8.5 (where it slides along is not unique).
+    row = next(line for line in lines if line.split()[0] == "1,3")
+    intervals = [tuple(map(float, pair.split(","))) for pair in re.findall(r"\[([^]]+)\]", row)]
+    assert [round(high - low, 1) for low, high in intervals] == [2.5, 2.5]
+
+
+def test_plan_json_matches_the_python_api(tmp_path):
+    import graspregion as gr
+
+    out = tmp_path / "plan.json"
+    result = run(
+        "plan", PAPER_FILE, "--fingers", "3", "--mu", "0.5", "--objective", "epsilon-l1", "--closure",
+        "--top", "2", "--json", out,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    data = json.loads(out.read_text())
+    assert len(data["plans"]) == 2
+    polygon = gr.Polygon(json.loads(PAPER_FILE.read_text())["vertices"])
+    analysis = gr.analyze(polygon, 3, 0.5)
+    values = []
+    for plan in data["plans"]:
+        candidate = analysis.candidate(tuple(plan["edges"]))
+        quality = gr.grasp_quality(polygon, candidate.edges, plan["placement"], 0.5)[0]
+        assert plan["value"] == pytest.approx(quality, rel=1e-9)
+        box = plan["independent_region"]
+        assert candidate.region.force_closure(np.array([box["lower"], box["upper"]])).all()
+        values.append(plan["value"])
+    assert values == sorted(values, reverse=True)
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["plan", PAPER_FILE, "--fingers", "1"], "fingers"),
+        (["plan", PAPER_FILE, "--fingers", "2", "--objective", "fastest"], "objective"),
+        (["plan", PAPER_FILE, "--fingers", "2", "--top", "0"], "top"),
+        (["plan", PAPER_FILE, "--fingers", "2", "--wrench", "0,1"], "wrench"),
+        (["plan", PAPER_FILE, "--fingers", "2", "--mu", "-1"], "mu"),
+    ],
+)
+def test_plan_bad_arguments_exit_2(args, fragment):
+    assert_bad_input(run(*args), fragment)

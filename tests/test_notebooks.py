@@ -23,11 +23,12 @@ def run(path):
     )
 
 
-def test_there_are_three_notebooks():
+def test_there_are_four_notebooks():
     assert [p.name for p in NOTEBOOKS] == [
         "01_paper_walkthrough.ipynb",
         "02_solvers.ipynb",
         "03_minimum_norm_forces.ipynb",
+        "04_beyond_equilibrium.ipynb",
     ]
 
 
@@ -53,6 +54,21 @@ def test_notebook_runs(path):
         assert "same answer: False" not in text
         assert "identical vertices: False" not in text
         assert "delta =   1e-06: margin 5.00e-07 -> rejected" in text
+    elif path.stem.startswith("04"):
+        for claim in [
+            "force closure implies equilibrium: True",
+            "vectorised test == LP test on 300 placements: True",
+            "Nguyen agrees on 300 of 300 placements",
+            "corner: equilibrium True | force closure False",
+            "epsilon unchanged by scaling x1000: True",
+            "largest box 2.5 x 2.5: True",
+            "in force closure: same volume True",
+            "equal to the unit-normal squeeze sqrt(2): True",
+            "grid best within the certificate: True",
+        ]:
+            assert claim in text
+        grid, exact = (float(x) for x in text.split("grid best ")[1].split(":")[0].split(" <= exact "))
+        assert exact - 0.5 < grid <= exact
     else:
         assert "closed form sqrt(2 (1 + lean^2)) matches to" in text
         mismatch = float(text.split("matches to")[1].split()[0])

@@ -241,6 +241,62 @@ def test_force_map_with_gravity_reaches_outside_the_region(paper):
     assert np.any(np.isfinite(drawn["values"][outside]))
 
 
+def test_quality_map_values_are_epsilons_and_zero_outside_force_closure(paper):
+    import oracles_beyond
+
+    candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
+    fig, ax = plt.subplots()
+    drawn = plot.quality_map(paper, candidate, ax=ax, measure="epsilon-l1", resolution=10)
+    values, (l0, l1) = drawn["values"], drawn["axes"]
+    grid = np.stack(np.meshgrid(l0, l1), axis=-1)
+    centre = oracles.polygon_centroid(oracles.PAPER_VERTICES)
+    size = max(np.linalg.norm(np.asarray(oracles.PAPER_VERTICES) - np.mean(oracles.PAPER_VERTICES, axis=0), axis=1))
+    for j in range(10):
+        for i in range(10):
+            expected = oracles_beyond.epsilon_bruteforce(
+                oracles.PAPER_VERTICES, (1, 3), grid[j, i], MU, bound="l1", center=centre, rho=size
+            )
+            assert values[j, i] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    shown = np.ma.getdata(drawn["mesh"].get_array()).reshape(10, 10)
+    positive = values > 0
+    np.testing.assert_array_equal(shown[positive], values[positive])
+    assert positive.sum() >= 10 and (~positive).sum() >= 10
+    assert "wrench units" in drawn["colorbar"].ax.get_ylabel()
+
+
+def test_quality_map_slices_three_fingers_and_maps_min_force(paper):
+    candidate = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
+    drawn = plot.quality_map(paper, candidate, measure="min-force", slice_at=(1, 6.0), resolution=6)
+    assert drawn["fixed"] == (1, 6.0)
+    l0, l2 = drawn["axes"]
+    for j in range(6):
+        for i in range(6):
+            expected = oracles.reference_min_norm_forces(oracles.PAPER_VERTICES, (0, 1, 3), [l0[i], 6.0, l2[j]], MU)
+            value = drawn["values"][j, i]
+            assert value == np.inf if expected is None else value == pytest.approx(np.sqrt(expected[1]), rel=1e-6)
+    with pytest.raises(gr.InvalidInput):
+        plot.quality_map(paper, candidate, slice_at=(3, 1.0))
+    with pytest.raises(gr.InvalidInput):
+        plot.quality_map(paper, candidate, resolution=1)
+
+
+def test_box_plots_draw_the_box_and_its_intervals(paper):
+    candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
+    box = candidate.independent_regions()
+    fig, (left, right) = plt.subplots(1, 2)
+    patch = plot.plot_box(candidate.region, box, ax=left)["box"]
+    assert patch.get_xy() == pytest.approx(tuple(box.lower))
+    assert (patch.get_width(), patch.get_height()) == pytest.approx(tuple(box.widths))
+    segments = plot.plot_box_on_object(paper, box, ax=right)["segments"]
+    for finger, (line, edge) in enumerate(zip(segments, box.edges, strict=True)):
+        ends = oracles.contact_points(oracles.PAPER_VERTICES, (edge, edge), [box.lower[finger], box.upper[finger]])
+        np.testing.assert_allclose(np.column_stack(line.get_data()), ends, atol=1e-12)
+    cuboid = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
+    ax3 = plt.figure().add_subplot(projection="3d")
+    lines = plot.plot_box(cuboid.region, cuboid.independent_regions(), ax=ax3)["box"]
+    assert len(lines) == 12
+
+
 def test_plot_analysis_grid(paper):
     drawn = plot.plot_analysis(gr.analyze(paper, 3, MU))
     assert len(drawn["axes"]) == 5
