@@ -140,7 +140,29 @@ def _constraints(
     torque_about_c = wrench[2] - (c[0] * wrench[1] - c[1] * wrench[0])
     A_rows = [np.tile(np.eye(2), n), np.column_stack([-arms[:, 1], arms[:, 0]]).reshape(1, -1) / size]
     b_values: list[NDArray[np.float64]] = [-wrench[:2], np.array([-torque_about_c / size])]
-    G_rows, h_values = [], []
+    G_rows, h_values, friction_A, friction_b = contact_rows(normals, tangents, mu, min_normal)
+    return (
+        np.array(G_rows),
+        np.array(h_values),
+        np.vstack(A_rows + friction_A),
+        np.concatenate(b_values + friction_b),
+    )
+
+
+def contact_rows(
+    normals: NDArray[np.float64], tangents: NDArray[np.float64], mu: float, min_normal: float
+) -> tuple[list[NDArray[np.float64]], list[float], list[NDArray[np.float64]], list[NDArray[np.float64]]]:
+    """Each finger's friction cone and least normal force, as rows over ``F = [f_1x f_1y ...]``.
+
+    Returns ``G`` rows and ``h`` values (``G F <= h``: ``|t_i . f_i| <= mu n_i . f_i`` as two
+    half-planes with unit normals, and ``n_i . f_i >= min_normal``), and the ``A`` rows and ``b``
+    values of equalities (``t_i . f_i = 0`` when ``mu = 0``, where the cone is a ray).
+    """
+    n = len(normals)
+    G_rows: list[NDArray[np.float64]] = []
+    h_values: list[float] = []
+    A_rows: list[NDArray[np.float64]] = []
+    b_values: list[NDArray[np.float64]] = []
     for i in range(n):
         block = slice(2 * i, 2 * i + 2)
         if mu == 0:
@@ -150,7 +172,6 @@ def _constraints(
             b_values.append(np.zeros(1))
         else:
             for sign in (1.0, -1.0):
-                # |t . f| <= mu n . f, as two half-planes with unit normals.
                 row = np.zeros(2 * n)
                 row[block] = (sign * tangents[i] - mu * normals[i]) / np.hypot(1.0, mu)
                 G_rows.append(row)
@@ -159,7 +180,7 @@ def _constraints(
         row[block] = -normals[i]
         G_rows.append(row)
         h_values.append(-min_normal)
-    return np.array(G_rows), np.array(h_values), np.vstack(A_rows), np.concatenate(b_values)
+    return G_rows, h_values, A_rows, b_values
 
 
 def force_residuals(

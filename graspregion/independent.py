@@ -18,10 +18,18 @@ exactly when its bottom corner ``a`` does:
 
 Each condition is a union of half-spaces, one per span vector. For each pair ``(j, k)`` the box
 problem is convex: ``G_j(b) <= 0``, ``G_k(a) >= 0``, ``0 <= a <= b <= L`` (and ``a <= p <= b`` for a
-box around ``p``), maximising the geometric mean of ``b - a`` (volume) or the smallest width
-``min_i (b_i - a_i)`` (an LP). The best of the ``J^2`` pairs is the global optimum, for any number
-of fingers. For force closure the conditions are strict (``< 0``, ``> 0``): they are imposed with
-a margin of ``LENGTH_RTOL * s`` in distance.
+box around ``p``), maximising ``sum_i log(b_i - a_i)`` (volume; an exponential-cone problem) or
+the smallest width ``min_i (b_i - a_i)`` (an LP). The best of the ``J^2`` pairs is the global
+optimum, for any number of fingers. For force closure the conditions are strict (``< 0``,
+``> 0``): they are imposed with a margin of ``10 * LENGTH_RTOL * size`` in distance.
+
+Numerics. The problems are posed in units of the object's size. The width LP decides whether a
+pair admits a box; a pair whose widest box is thinner than :data:`FLAT_RTOL` of the size is
+scored by that box rather than by the volume problem, on which interior-point solvers are
+inaccurate then. So when every box in the region is that thin (near-degenerate regions, such as
+``mu`` below ~1e-4), the box returned maximises the smallest width, not the volume. The solver's corners are snapped to
+an edge's end within ``10 * LENGTH_RTOL * size`` and then moved back onto the right side of their
+hyperplanes, so that the returned box lies inside the region, not ~1e-8 outside it.
 """
 
 from __future__ import annotations
@@ -38,6 +46,10 @@ from .tolerances import LENGTH_RTOL
 __all__ = ["IndependentBox", "largest_box"]
 
 OBJECTIVES = ("volume", "width")
+#: A pair of span vectors whose widest box is thinner than this (relative to the object's size)
+#: is scored by that box, not by a log-volume solve (see ``_pair_box``): below it every backend
+#: reports the log-volume problem inaccurate (seen with widths of 1e-6 at mu = 1e-6).
+FLAT_RTOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -173,7 +185,12 @@ def _pair_box(
     The solver's corners are then snapped to an edge's end when within ``10 * LENGTH_RTOL *
     scale`` of it, and moved back onto the right side of their hyperplanes, which solver
     tolerance and snapping can leave them ~1e-8 beyond: the box returned is inside the region.
+    The problems are posed in units of ``scale``, so that the solvers see the same numbers for
+    an object of any size.
     """
+    top_b, bottom_b, margin = top_b / scale, bottom_b / scale, margin / scale
+    lengths = lengths / scale
+    point = None if point is None else point / scale
     # Quick infeasibility: the top corner can go no lower than the bottom of the box range.
     lowest_top = point if point is not None else np.zeros_like(lengths)
     highest_bottom = point if point is not None else lengths
@@ -202,7 +219,9 @@ def _pair_box(
             try:
                 run_cvxpy(problem, name)
             except SolverError:
-                if problem.status in ("infeasible", "infeasible_inaccurate"):
+                # Only the width LP decides feasibility; the volume problem is solved once it has
+                # found a box of positive width, so "infeasible" there is a solver failure.
+                if goal_name == "width" and problem.status in ("infeasible", "infeasible_inaccurate"):
                     return None
                 raise
             return float(problem.value), np.asarray(lower.value, dtype=float), np.asarray(upper.value, dtype=float)
@@ -210,26 +229,35 @@ def _pair_box(
         chain = CONIC_FALLBACKS if goal_name == "volume" else LP_FALLBACKS
         return with_fallbacks(solver, attempt, fallbacks=chain)[0]
 
-    # The width LP first: it is robust, and when the widest box is flat the volume is 0 and the
-    # geometric-mean problem would have no interior for an interior-point method.
+    # The width LP first: it is robust, and it decides feasibility. When its box is thinner than
+    # FLAT_RTOL the log-volume problem has almost no interior and interior-point methods stall on
+    # it; such a pair is scored by the width box, whose volume is within FLAT_RTOL * size *
+    # prod(L) / min(L) of the pair's best (negligible beside any box of real width).
     result = solve("width")
-    if result is not None and objective == "volume" and result[0] > LENGTH_RTOL * float(lengths.max()):
+    if result is not None and objective == "volume" and result[0] > FLAT_RTOL:
         result = solve("volume")
     if result is None:
         return None
     value, lower, upper = result
-    snap = 10 * LENGTH_RTOL * scale
+    snap = 10 * LENGTH_RTOL
     lower = np.clip(np.where(lower <= snap, 0.0, lower), 0.0, lengths)
     upper = np.clip(np.where(upper >= lengths - snap, lengths, upper), lower, lengths)
     # top_a and bottom_a are unit vectors with nonnegative entries, so stepping a corner along
     # them changes its G by exactly the step: the smallest move that restores the constraint.
-    cushion = 1e-3 * LENGTH_RTOL * scale
-    excess = float(top_a @ upper + top_b + margin)
-    if excess > 0:
-        upper = np.maximum(upper - (excess + cushion) * top_a, lower)
-    deficit = float(margin - (bottom_a @ lower + bottom_b))
-    if deficit > 0:
-        lower = np.minimum(lower + (deficit + cushion) * bottom_a, upper)
+    # A flat box may then cross itself (by the solver's tolerance), and uncrossing it undoes a
+    # little of the step: a few rounds leave it far inside the region's own tolerance.
+    for _ in range(3):
+        upper = upper - max(float(top_a @ upper + top_b + margin), 0.0) * top_a
+        lower = lower + max(float(margin - (bottom_a @ lower + bottom_b)), 0.0) * bottom_a
+        # With a force-closure margin, crossing means the solver accepted an infeasible pair
+        # within its tolerance (the 1e-8 margin is at it): there is no box for this pair.
+        if margin > 0 and np.any(lower > upper + 1e-12):
+            return None
+        lower = np.clip(np.minimum(lower, upper), 0.0, lengths)
+        upper = np.clip(upper, lower, lengths)
+    slack = 0.1 * LENGTH_RTOL
+    if top_a @ upper + top_b > -margin + slack or bottom_a @ lower + bottom_b < margin - slack:
+        return None
     widths = upper - lower
     score = float(np.prod(widths) ** (1 / len(widths))) if objective == "volume" else float(widths.min())
-    return score, lower, upper
+    return score * scale, lower * scale, upper * scale

@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _validate
 from .closure import primitive_wrenches
 from .exceptions import InvalidInput, NotGraspable, SolverError
-from .forces import min_norm_forces
+from .forces import contact_rows, min_norm_forces
 from .quality import epsilon
 from .region import Candidate
 from .solvers import available_qp_solvers, resolve_qp_solver, solve_lp, solve_qp
@@ -162,24 +162,9 @@ def _least_force(
     # Torque balance: base_torque . F + s sum l_i N_i + torque_c = 0, so sum l_i N_i = T(F) with
     # T(F) = -s (base_torque . F + torque_c); feasible l exist iff 0 <= T <= sum L_i N_i.
     T_row, T_const = -sign * base_torque, -sign * torque_c
-    G_rows, h_values = [], []
-    A_rows = [np.tile(np.eye(2), n)]
-    b_values = [-wrench[:2]]
-    for i in range(n):
-        block = slice(2 * i, 2 * i + 2)
-        if mu == 0:
-            row = np.zeros(2 * n)
-            row[block] = tangents[i]
-            A_rows.append(row[None, :])
-            b_values.append(np.zeros(1))
-        else:
-            for side in (1.0, -1.0):
-                row = np.zeros(2 * n)
-                row[block] = (side * tangents[i] - mu * normals[i]) / np.hypot(1.0, mu)
-                G_rows.append(row)
-                h_values.append(0.0)
-        G_rows.append(-normal_rows[i])
-        h_values.append(-min_normal)
+    G_rows, h_values, A_rows, b_values = contact_rows(normals, tangents, mu, min_normal)
+    A_rows.insert(0, np.tile(np.eye(2), n))
+    b_values.insert(0, -wrench[:2])
     G_rows.append(-T_row / size)  # T >= 0
     h_values.append(T_const / size)
     G_rows.append((T_row - lengths @ normal_rows) / size)  # T <= sum L_i N_i

@@ -183,21 +183,26 @@ def closure_by_lp(vertices, edges, l, mu) -> bool:
     A_eq = np.vstack([np.hstack([W, np.zeros((3, 1))]), np.concatenate([np.ones(m), [0.0]])[None, :]])
     b_eq = np.array([0.0, 0.0, 0.0, 1.0])
     A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])  # t - k_j <= 0
-    res = linprog(
-        c,
-        A_ub=A_ub,
-        b_ub=np.zeros(m),
-        A_eq=A_eq,
-        b_eq=b_eq,
-        bounds=[(0, None)] * m + [(None, 1.0)],
-        method="highs",
-        options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
-    )
-    if res.status == 2:
-        return False
-    if res.status != 0:  # pragma: no cover
-        raise RuntimeError(f"closure LP failed: {res.message}")
-    return bool(res.x[-1] > CLOSURE_TOL)
+    # HiGHS's dual simplex at 1e-10 can end with status "unknown" on near-degenerate data (mu ~ 1e-9:
+    # each finger's two wrenches almost coincide); then retry with the other HiGHS algorithms.
+    for method, tol in (("highs", 1e-10), ("highs-ds", 1e-9), ("highs-ipm", 1e-9), ("highs", 1e-7)):
+        res = linprog(
+            c,
+            A_ub=A_ub,
+            b_ub=np.zeros(m),
+            A_eq=A_eq,
+            b_eq=b_eq,
+            bounds=[(0, None)] * m + [(None, 1.0)],
+            method=method,
+            options={"primal_feasibility_tolerance": tol, "dual_feasibility_tolerance": tol},
+        )
+        if res.status == 2:
+            return False
+        if res.status == 0:
+            return bool(res.x[-1] > CLOSURE_TOL)
+    # Every HiGHS algorithm failed (seen only for mu ~ 1e-6 on a 1e-3-sized object): decide by the
+    # convex-hull test instead, which shares nothing with the LP.
+    return closure_by_hull(vertices, edges, l, mu)
 
 
 def closure_by_hull(vertices, edges, l, mu) -> bool:

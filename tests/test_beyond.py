@@ -6,6 +6,9 @@ import numpy as np
 import oracles as o
 import oracles_beyond as ob
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from strategies import friction_coefficients, simple_polygons
 
 import graspregion as gr
 
@@ -382,3 +385,29 @@ def test_optimal_placement_rejects_bad_arguments(paper):
     with pytest.raises(gr.NotGraspable):
         frictionless = gr.analyze(paper, 2, 0.0).candidates[0]
         gr.optimal_placement(paper, frictionless, objective="epsilon-l1")
+
+
+# --- property tests on random polygons (hypothesis) ---------------------------------------------
+
+
+@given(simple_polygons(max_vertices=6), friction_coefficients(), st.integers(2, 3), st.integers(0, 2**31))
+def test_force_closure_and_boxes_on_random_polygons(vertices, mu, fingers, seed):
+    """On random simple polygons (convex or not, any scale and orientation): force closure agrees
+    with the strict-positivity LP away from the boundary, and every box is inside the region."""
+    polygon = gr.Polygon(vertices)
+    rng = np.random.default_rng(seed)
+    for candidate in gr.analyze(polygon, fingers, mu).candidates[:2]:
+        edges = candidate.edges
+        region = candidate.region
+        points = rng.uniform(0, 1, (30, fingers)) * region.lengths
+        _, A, b = o.oracle_hyperplanes(vertices, edges, mu)
+        clear = o.boundary_distance(points, A, b, region.lengths) > 1e-6 * polygon.size
+        by_lp = np.array([ob.closure_by_lp(vertices, edges, p, mu) for p in points[clear]])
+        np.testing.assert_array_equal(region.force_closure(points[clear]), by_lp)
+        try:
+            box = candidate.independent_regions()
+        except gr.NotGraspable:
+            assert region.volume == 0.0 or not o.direct_graspable_batch(vertices, edges, points, mu).any()
+            continue
+        assert_box_inside(vertices, edges, mu, box, rng)
+        assert box.volume <= region.volume * (1 + 1e-7) + 1e-12 * region.box_volume

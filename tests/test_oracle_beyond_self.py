@@ -73,33 +73,32 @@ def test_coincident_contacts_not_closure():
     assert not ob.nguyen_two_finger_closure(SQUARE, (0, 1), [1.0, 0.0], 5.0)
 
 
-def test_nguyen_lp_hull_agree_on_random_two_finger_placements():
-    rng = np.random.default_rng(11)
-    counts = {True: 0, False: 0}
+def closure_verdicts(seed, fingers, mus, per_polygon):
+    """(polygon, edges, l, mu, LP verdict, hull verdict) for random placements on every test polygon."""
+    rng = np.random.default_rng(seed)
     for V in POLYGONS:
-        for _ in range(60):
-            edges, l = random_placement(rng, V, 2)
-            mu = float(rng.choice([0.2, 0.5, 1.0]))
-            a = ob.nguyen_two_finger_closure(V, edges, l, mu)
-            b = ob.closure_by_lp(V, edges, l, mu)
-            c = ob.closure_by_hull(V, edges, l, mu)
-            assert a == b == c, (V, edges, l, mu, a, b, c)
-            counts[a] += 1
+        for _ in range(per_polygon):
+            edges, l = random_placement(rng, V, fingers)
+            mu = float(rng.choice(mus))
+            yield V, edges, l, mu, ob.closure_by_lp(V, edges, l, mu), ob.closure_by_hull(V, edges, l, mu)
+
+
+def test_nguyen_lp_hull_agree_on_random_two_finger_placements():
+    counts = {True: 0, False: 0}
+    for V, edges, l, mu, by_lp, by_hull in closure_verdicts(11, 2, [0.2, 0.5, 1.0], 60):
+        nguyen = ob.nguyen_two_finger_closure(V, edges, l, mu)
+        assert nguyen == by_lp == by_hull, (V, edges, l, mu, nguyen, by_lp, by_hull)
+        counts[nguyen] += 1
     assert counts[True] >= 20 and counts[False] >= 20, counts
 
 
 def test_lp_and_hull_agree_on_random_three_finger_placements():
-    rng = np.random.default_rng(12)
     counts = {True: 0, False: 0}
-    for V in POLYGONS:
-        for _ in range(40):
-            edges, l = random_placement(rng, V, 3)
-            mu = float(rng.choice([0.1, 0.4, 0.8]))
-            b = ob.closure_by_lp(V, edges, l, mu)
-            assert b == ob.closure_by_hull(V, edges, l, mu), (V, edges, l, mu)
-            if b:  # a strictly positive equilibrium k is in particular an equilibrium
-                assert o.direct_graspable(V, edges, l, mu)
-            counts[b] += 1
+    for V, edges, l, mu, by_lp, by_hull in closure_verdicts(12, 3, [0.1, 0.4, 0.8], 40):
+        assert by_lp == by_hull, (V, edges, l, mu)
+        if by_lp:  # a strictly positive equilibrium k is in particular an equilibrium
+            assert o.direct_graspable(V, edges, l, mu)
+        counts[by_lp] += 1
     assert counts[True] >= 20 and counts[False] >= 20, counts
 
 
