@@ -4,6 +4,7 @@ python -m benchmarks run [--sets ...] [--backends ...] [--per-set N] [--out resu
 python -m benchmarks report [--csv results/solvers.csv] [--out results]
 python -m benchmarks targets [--out results/targets.md]
 python -m benchmarks scanning [--out results]
+python -m benchmarks beyond [--out results/beyond.md]   # force closure, boxes, placement
 python -m benchmarks smoke        # seconds: the harness works and fast paths agree with LPs
 python -m benchmarks qp-default   # how the default QP backend was chosen
 """
@@ -43,6 +44,9 @@ def main(argv: list[str] | None = None) -> int:
     scanning = commands.add_parser("scanning", help="the analytic method against scanning")
     scanning.add_argument("--out", type=Path, default=RESULTS)
     scanning.add_argument("--quick", action="store_true")
+    beyond = commands.add_parser("beyond", help="force closure, boxes and placement against sampling")
+    beyond.add_argument("--out", type=Path, default=RESULTS / "beyond.md")
+    beyond.add_argument("--quick", action="store_true")
     commands.add_parser("smoke", help="a seconds-long check of the harness and the fast paths")
     commands.add_parser("qp-default", help="compare QP backends on the force QPs")
     args = parser.parse_args(argv)
@@ -75,6 +79,13 @@ def main(argv: list[str] | None = None) -> int:
         text = module.markdown(scans, exact, _command())
         (args.out / "scanning.md").write_text(text)
         module.plot(scans, exact, args.out / "scanning.png")
+        print(text)
+    elif args.command == "beyond":
+        from . import beyond as module
+
+        text = module.markdown(module.measure(quick=args.quick), _command())
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text)
         print(text)
     elif args.command == "smoke":
         from .smoke import smoke

@@ -97,16 +97,16 @@ class GraspGeometry:
     def spans(self, placements: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Whether the primitive wrenches at each placement span R^3 (rank 3), ``(m,)``.
 
-        The two force rows have rank 2 unless every cone edge is parallel (``mu = 0`` with
-        parallel edges); then rank 3 needs the torque row to stick out of their span.
+        The force rows do not depend on the placement; they have rank 2 unless every cone edge is
+        parallel (``mu = 0`` with parallel edges). Rank 3 then needs the torque row to stick out
+        of their span: its part orthogonal to them (one projection for all placements) must be
+        longer than ``RANK_RTOL`` relative to it.
         """
         W = primitive_wrenches(self.polygon, self.edges, placements, self.mu)  # (m, 3, 2n)
-        forces, torque = W[:, :2, :], W[:, 2, :]
-        gram = forces @ forces.transpose(0, 2, 1)  # (m, 2, 2)
-        coefficients = np.linalg.pinv(gram) @ np.einsum("mij,mj->mi", forces, torque)[..., None]
-        residual = torque - np.einsum("mi,mik->mk", coefficients[..., 0], forces)
+        forces, torque = W[0, :2, :], W[:, 2, :]
+        residual = torque - torque @ (np.linalg.pinv(forces) @ forces)
         scale = np.maximum(np.linalg.norm(torque, axis=1), 1.0)
-        return (np.linalg.matrix_rank(gram) == 2) & (np.linalg.norm(residual, axis=1) > RANK_RTOL * scale)
+        return (np.linalg.matrix_rank(forces) == 2) & (np.linalg.norm(residual, axis=1) > RANK_RTOL * scale)
 
     def force_closure(self, placements: ArrayLike) -> NDArray[np.bool_]:
         """Force closure at each placement, by the characterisation in the module docstring."""

@@ -45,6 +45,8 @@ from .tolerances import FORCE_RTOL
 __all__ = ["OptimalPlacement", "optimal_placement"]
 
 OBJECTIVES = ("min-force", "epsilon-l1", "epsilon-linf")
+# Boxes split together in the epsilon search, so that their children's qualities are one batch.
+_BATCH = 32
 
 
 @dataclass(frozen=True)
@@ -258,42 +260,51 @@ def _best_epsilon(
     lipschitz = (1.0 if bound == "l1" else float(n)) / rho
     lengths = region.lengths
 
-    def quality(l: NDArray[np.float64]) -> float:
-        if not region.geometry.force_closure(l[None, :])[0]:  # type: ignore[union-attr]
-            return 0.0
-        return epsilon(primitive_wrenches(polygon, edges, l, mu, torque_scale=rho), bound)
+    geometry = region.geometry
 
-    evaluations = 0
+    def qualities(points: NDArray[np.float64]) -> NDArray[np.float64]:
+        values = np.zeros(len(points))
+        closed = np.flatnonzero(geometry.force_closure(points))
+        if len(closed):
+            wrenches = primitive_wrenches(polygon, edges, points[closed], mu, torque_scale=rho)
+            values[closed] = [epsilon(w, bound) for w in wrenches]
+        return values
+
+    def radius(low: NDArray[np.float64], high: NDArray[np.float64]) -> float:
+        return lipschitz * float(np.max(high - low)) / 2
+
     low, high = np.zeros(n), lengths.copy()
     centre = (low + high) / 2
-    best_value, best_point = quality(centre), centre
-    evaluations += 1
-    # Max-heap on the upper bound: (-bound, counter, low, high, value at centre).
-    heap = [(-(best_value + lipschitz * float(np.max(high - low)) / 2), 0, low, high, best_value)]
+    best_value = float(qualities(centre[None, :])[0])
+    best_point, evaluations = centre, 1
+    # Max-heap on the upper bound: (-bound, counter, low, high).
+    heap = [(-(best_value + radius(low, high)), 0, low, high)]
     counter = 1
-    upper = -heap[0][0]
     while heap and evaluations < max_evaluations:
-        negative_bound, _, low, high, _ = heapq.heappop(heap)
-        upper = -negative_bound
-        if upper <= best_value * (1 + tolerance) + 1e-15:
-            heapq.heappush(heap, (negative_bound, counter, low, high, 0.0))
+        # Split the most promising boxes in a batch, so that their children are evaluated in one
+        # vectorised call. The search ends when no box can beat the best by the tolerance.
+        batch: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        while heap and len(batch) < _BATCH and -heap[0][0] > best_value * (1 + tolerance) + 1e-15:
+            entry = heapq.heappop(heap)
+            batch.append((entry[2], entry[3]))
+        children = []
+        for box_low, box_high in batch:
+            axis = int(np.argmax(box_high - box_low))
+            middle = (box_low[axis] + box_high[axis]) / 2
+            first_high, second_low = box_high.copy(), box_low.copy()
+            first_high[axis] = second_low[axis] = middle
+            children += [(box_low, first_high), (second_low, box_high)]
+        if not children:
             break
-        axis = int(np.argmax(high - low))
-        middle = (low[axis] + high[axis]) / 2
-        first_high = high.copy()
-        first_high[axis] = middle
-        second_low = low.copy()
-        second_low[axis] = middle
-        halves = [(low, first_high), (second_low, high)]
-        for part_low, part_high in halves:
-            point = (part_low + part_high) / 2
-            value = quality(point)
-            evaluations += 1
-            if value > best_value:
-                best_value, best_point = value, point
-            bound_value = value + lipschitz * float(np.max(part_high - part_low)) / 2
+        points = np.array([(a + b) / 2 for a, b in children])
+        values = qualities(points)
+        evaluations += len(children)
+        if values.max() > best_value:
+            best_value, best_point = float(values.max()), points[int(np.argmax(values))]
+        for (part_low, part_high), value in zip(children, values, strict=True):
+            bound_value = float(value) + radius(part_low, part_high)
             if bound_value > best_value * (1 + tolerance):
-                heapq.heappush(heap, (-bound_value, counter, part_low, part_high, value))
+                heapq.heappush(heap, (-bound_value, counter, part_low, part_high))
                 counter += 1
     remaining = max((-entry[0] for entry in heap), default=best_value)
     gap = max(0.0, remaining - best_value)

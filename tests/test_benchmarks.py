@@ -39,3 +39,18 @@ def test_shifted_geometric_mean():
 
     assert shifted_geometric_mean(np.array([10.0, 10.0])) == pytest.approx(10.0)
     assert shifted_geometric_mean(np.array([0.0, 30.0]), shift=10.0) == pytest.approx(np.sqrt(10 * 40) - 10)
+
+
+def test_grid_box_baseline_finds_a_planted_box():
+    """The beyond benchmark's brute-force box search, on a grid with a known best box."""
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.beyond import grid_box_volume
+
+    inside = np.zeros((8, 9), dtype=bool)
+    inside[2:6, 1:8] = True  # 4 x 7 points: a 3 x 6 box in grid units
+    inside[0, 0] = True
+    axes = [np.arange(8.0), 0.5 * np.arange(9.0)]
+    assert grid_box_volume(inside, axes) == pytest.approx(3 * 3.0)
+    cube = np.ones((4, 4, 4), dtype=bool)
+    cube[3, 3, 3] = False
+    assert grid_box_volume(cube, [np.arange(4.0)] * 3) == pytest.approx(3 * 3 * 2)
