@@ -378,3 +378,14 @@ def test_maths_modules_do_not_import_matplotlib():
     result = subprocess.run([sys.executable, "-c", "import json;" + code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout) == []
+
+
+def test_the_readme_figure_script_writes_its_figure(tmp_path):
+    out = tmp_path / "beyond.png"
+    script = Path(__file__).resolve().parents[1] / "examples" / "beyond_equilibrium.py"
+    result = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "volume 6.25" in result.stdout  # the 2.5 x 2.5 square in the band 3.5 <= l_1 + l_3 <= 8.5
+    assert "least grip |F| = 1.414" in result.stdout
+    image = assert_real_png(out)
+    assert image.shape[0] > 800 and image.shape[1] > 1000
