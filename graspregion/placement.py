@@ -280,6 +280,7 @@ def _best_epsilon(
     # Max-heap on the upper bound: (-bound, counter, low, high).
     heap = [(-(best_value + radius(low, high)), 0, low, high)]
     counter = 1
+    pruned = best_value
     while heap and evaluations < max_evaluations:
         # Split the most promising boxes in a batch, so that their children are evaluated in one
         # vectorised call. The search ends when no box can beat the best by the tolerance.
@@ -306,8 +307,11 @@ def _best_epsilon(
             if bound_value > best_value * (1 + tolerance):
                 heapq.heappush(heap, (-bound_value, counter, part_low, part_high))
                 counter += 1
-    remaining = max((-entry[0] for entry in heap), default=best_value)
-    gap = max(0.0, remaining - best_value)
+            else:
+                pruned = max(pruned, bound_value)
+    # Discarded boxes are bounded too (within the tolerance of the best): they count in the gap.
+    remaining = max((-entry[0] for entry in heap), default=pruned)
+    gap = max(0.0, max(remaining, pruned) - best_value)
     if best_value <= 0:
         raise NotGraspable(f"no placement on edges {edges} found in force closure ({evaluations} evaluations)")
     forces = min_norm_forces(polygon, edges, best_point, mu, wrench=wrench, min_normal=min_normal, solver=solver)
