@@ -400,7 +400,12 @@ def test_force_closure_and_boxes_on_random_polygons(vertices, mu, fingers, seed)
         edges = candidate.edges
         region = candidate.region
         points = rng.uniform(0, 1, (30, fingers)) * region.lengths
-        _, A, b = o.oracle_hyperplanes(vertices, edges, mu)
+        H, A, b = o.oracle_hyperplanes(vertices, edges, mu)
+        # The monotonicity the exact boxes rest on: A[i, j] = s (k_i1 + k_i2) / sqrt(1 + mu^2),
+        # s = +1 counter-clockwise and -1 clockwise (independent span vectors and hyperplanes).
+        s = 1.0 if o.signed_area(vertices) > 0 else -1.0
+        weights = H.reshape(fingers, 2, -1).sum(axis=1) / np.hypot(1.0, mu)
+        np.testing.assert_allclose(A, s * weights, atol=1e-9 * np.abs(A).max())
         clear = o.boundary_distance(points, A, b, region.lengths) > 1e-6 * polygon.size
         by_lp = np.array([ob.closure_by_lp(vertices, edges, p, mu) for p in points[clear]])
         np.testing.assert_array_equal(region.force_closure(points[clear]), by_lp)
