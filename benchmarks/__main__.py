@@ -64,9 +64,10 @@ def main(argv: list[str] | None = None) -> int:
             rows, args.out, command=args.quote or "python -m benchmarks run && python -m benchmarks report"
         )
         print(path.read_text())
-    elif args.command == "targets":
-        from . import targets as module
+    elif args.command in ("targets", "beyond"):
+        import importlib
 
+        module = importlib.import_module(f".{args.command}", __package__)
         text = module.markdown(module.measure(quick=args.quick), _command())
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
@@ -79,13 +80,6 @@ def main(argv: list[str] | None = None) -> int:
         text = module.markdown(scans, exact, _command())
         (args.out / "scanning.md").write_text(text)
         module.plot(scans, exact, args.out / "scanning.png")
-        print(text)
-    elif args.command == "beyond":
-        from . import beyond as module
-
-        text = module.markdown(module.measure(quick=args.quick), _command())
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
         print(text)
     elif args.command == "smoke":
         from .smoke import smoke
