@@ -174,9 +174,7 @@ def _analyze(args: argparse.Namespace) -> int:
         else None
     )
     if args.json == "-":
-        json.dump(data, sys.stdout, indent=2, allow_nan=False)
-        sys.stdout.write("\n")
-        return 0
+        return _json_to_stdout(data)
     orientation = "counterclockwise" if polygon.is_counterclockwise else "clockwise"
     total = len(analysis.candidates) + len(analysis.rejected)
     shape = f"{polygon.num_edges} edges, {orientation}, area {polygon.area:.6g}"
@@ -210,6 +208,12 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}")
     if args.plot:
         print(f"wrote {args.plot}")
+    return 0
+
+
+def _json_to_stdout(data: object) -> int:
+    json.dump(data, sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
     return 0
 
 
@@ -265,9 +269,7 @@ def _plan(args: argparse.Namespace) -> int:
             ],
         }
         if args.json == "-":
-            json.dump(data, sys.stdout, indent=2, allow_nan=False)
-            sys.stdout.write("\n")
-            return 0
+            return _json_to_stdout(data)
         write_json(data, args.json)
     unit = "|F|" if smaller_is_better else args.objective
     found = f"{len(plans)} of {len(analysis.candidates)} candidates have a placement"

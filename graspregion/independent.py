@@ -27,9 +27,10 @@ Numerics. The problems are posed in units of the object's size. The width LP dec
 pair admits a box; a pair whose widest box is thinner than :data:`FLAT_RTOL` of the size is
 scored by that box rather than by the volume problem, on which interior-point solvers are
 inaccurate then. So when every box in the region is that thin (near-degenerate regions, such as
-``mu`` below ~1e-4), the box returned maximises the smallest width, not the volume. The solver's corners are snapped to
-an edge's end within ``10 * LENGTH_RTOL * size`` and then moved back onto the right side of their
-hyperplanes, so that the returned box lies inside the region, not ~1e-8 outside it.
+``mu`` below ~1e-4), the box returned maximises the smallest width, not the volume. The solver's
+corners are snapped to an edge's end within ``10 * LENGTH_RTOL * size`` and then moved back onto
+the right side of their hyperplanes, so that the returned box lies inside the region, not ~1e-8
+outside it.
 """
 
 from __future__ import annotations
@@ -238,7 +239,7 @@ def _pair_box(
         result = solve("volume")
     if result is None:
         return None
-    value, lower, upper = result
+    _, lower, upper = result
     snap = 10 * LENGTH_RTOL
     lower = np.clip(np.where(lower <= snap, 0.0, lower), 0.0, lengths)
     upper = np.clip(np.where(upper >= lengths - snap, lengths, upper), lower, lengths)

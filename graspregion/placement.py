@@ -34,10 +34,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
-from .closure import primitive_wrenches
 from .exceptions import InvalidInput, NotGraspable, SolverError
 from .forces import contact_rows, min_norm_forces
-from .quality import epsilon
+from .quality import epsilons
 from .region import Candidate
 from .solvers import available_qp_solvers, resolve_qp_solver, solve_lp, solve_qp
 from .tolerances import FORCE_RTOL
@@ -262,20 +261,12 @@ def _best_epsilon(
 
     geometry = region.geometry
 
-    def qualities(points: NDArray[np.float64]) -> NDArray[np.float64]:
-        values = np.zeros(len(points))
-        closed = np.flatnonzero(geometry.force_closure(points))
-        if len(closed):
-            wrenches = primitive_wrenches(polygon, edges, points[closed], mu, torque_scale=rho)
-            values[closed] = [epsilon(w, bound) for w in wrenches]
-        return values
-
     def radius(low: NDArray[np.float64], high: NDArray[np.float64]) -> float:
         return lipschitz * float(np.max(high - low)) / 2
 
     low, high = np.zeros(n), lengths.copy()
     centre = (low + high) / 2
-    best_value = float(qualities(centre[None, :])[0])
+    best_value = float(epsilons(geometry, centre[None, :], bound, rho)[0])
     best_point, evaluations = centre, 1
     # Max-heap on the upper bound: (-bound, counter, low, high).
     heap = [(-(best_value + radius(low, high)), 0, low, high)]
@@ -298,7 +289,7 @@ def _best_epsilon(
         if not children:
             break
         points = np.array([(a + b) / 2 for a, b in children])
-        values = qualities(points)
+        values = epsilons(geometry, points, bound, rho)
         evaluations += len(children)
         if values.max() > best_value:
             best_value, best_point = float(values.max()), points[int(np.argmax(values))]

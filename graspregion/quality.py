@@ -127,9 +127,16 @@ def grasp_quality(
     geometry = GraspGeometry(
         polygon, edge_tuple, friction, span_vectors(friction_matrix(polygon, edge_tuple, friction))
     )
-    closed = geometry.force_closure(rows)
-    bound = "l1" if measure == "epsilon-l1" else "linf"
-    values = np.zeros(len(rows))
-    for k in np.flatnonzero(closed):
-        values[k] = epsilon(primitive_wrenches(polygon, edge_tuple, rows[k], friction, torque_scale=rho), bound)
+    return epsilons(geometry, rows, "l1" if measure == "epsilon-l1" else "linf", rho)
+
+
+def epsilons(geometry: GraspGeometry, placements: NDArray[np.float64], bound: str, rho: float) -> NDArray[np.float64]:
+    """:func:`epsilon` at each of ``(m, n)`` placements (0 outside force closure), unvalidated."""
+    values = np.zeros(len(placements))
+    closed = np.flatnonzero(geometry.force_closure(placements))
+    if len(closed):
+        wrenches = primitive_wrenches(
+            geometry.polygon, geometry.edges, placements[closed], geometry.mu, torque_scale=rho
+        )
+        values[closed] = [epsilon(w, bound) for w in wrenches]
     return values
