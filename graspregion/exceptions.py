@@ -1,12 +1,20 @@
-"""Exceptions raised by graspregion.
+"""Exceptions and warnings raised by graspregion.
 
 Every error the package raises on purpose derives from :class:`GraspRegionError`, so a caller
-can catch them all at once, or one kind at a time.
+can catch them all at once, or one kind at a time. The hierarchy has the shape ``except``
+clauses need:
+
+- bad input is a :class:`ValueError` (:class:`InvalidInput` and its subclasses
+  :class:`InvalidPolygon` and :class:`RequestTooLarge`);
+- a request that is valid but has no answer is :class:`NotGraspable`;
+- a failure of a numerical backend is :class:`SolverError`, a :class:`RuntimeError`, never a
+  ``ValueError``: nothing was wrong with the input.
 """
 
 from __future__ import annotations
 
 __all__ = [
+    "GraspRegionDeprecationWarning",
     "GraspRegionError",
     "InvalidInput",
     "InvalidPolygon",
@@ -17,11 +25,11 @@ __all__ = [
 ]
 
 
-class GraspRegionError(ValueError):
+class GraspRegionError(Exception):
     """Base class of every error graspregion raises on purpose."""
 
 
-class InvalidInput(GraspRegionError):
+class InvalidInput(GraspRegionError, ValueError):
     """An argument is malformed or out of range (finger count, mu, edges, placement, solver)."""
 
 
@@ -34,15 +42,11 @@ class InvalidPolygon(InvalidInput):
 
 
 class NotGraspable(GraspRegionError):
-    """No finger forces satisfy the requested conditions at this placement."""
+    """No finger forces (or no placement) satisfy the requested conditions."""
 
 
-class SolverFallbackWarning(UserWarning):
-    """A backend failed and another one answered instead (the caller had not pinned a solver)."""
-
-
-class SolverError(GraspRegionError):
-    """A numerical backend failed.
+class SolverError(GraspRegionError, RuntimeError):
+    """A numerical backend failed on a problem that is well posed.
 
     Attributes
     ----------
@@ -55,7 +59,19 @@ class SolverError(GraspRegionError):
     def __init__(self, solver: str, status: str, detail: str = "") -> None:
         self.solver = solver
         self.status = status
+        self.detail = detail
         message = f"solver {solver!r} failed with status {status!r}"
         if detail:
             message += f": {detail}"
         super().__init__(message)
+
+    def __reduce__(self) -> tuple[type[SolverError], tuple[str, str, str]]:
+        return (type(self), (self.solver, self.status, self.detail))
+
+
+class SolverFallbackWarning(UserWarning):
+    """A backend failed and another one answered instead (the caller had not pinned a solver)."""
+
+
+class GraspRegionDeprecationWarning(DeprecationWarning):
+    """A name or keyword that still works for this release but will be removed."""

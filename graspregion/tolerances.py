@@ -1,83 +1,60 @@
 """Every numerical tolerance graspregion uses, in one place.
 
-Lengths are compared relative to the object's size ``s`` (:attr:`Polygon.size`, the largest
-distance from the polygon's area centroid to a vertex), so that scaling the object by any factor
-gives the same answers. Friction-cone directions are unit vectors, so tolerances on them are
-absolute. Forces are compared relative to the largest force involved.
+Lengths are compared relative to the object's size ``s`` (:attr:`Polygon.size`: the largest
+distance from the vertices' mean to a vertex), so that scaling, rotating or translating the
+object gives the same answers. Friction-cone directions are unit vectors, so tolerances on them
+are absolute. Forces are compared relative to the largest force, wrench or minimum normal force
+involved. Dimensionless thresholds of the linear algebra are relative to the largest entry of
+what they compare.
 
-=======================  ===========  ==========================================================
-name                     value        meaning
-=======================  ===========  ==========================================================
-``LENGTH_RTOL``          1e-9         two positions closer than ``LENGTH_RTOL * s`` are equal; a
-                                      placement within it of a boundary hyperplane or of the
-                                      edge box counts as on it (the region is closed).
-``EDGE_RTOL``            1e-9         an edge shorter than ``EDGE_RTOL * s`` is a zero-length
-                                      edge (a repeated vertex).
-``DIRECTION_TOL``        1e-9         two unit directions whose cross product is below this are
-                                      parallel (or antipodal); a positive combination of unit
-                                      directions shorter than this (infinity norm) is zero.
-``SCREEN_TOL``           1e-7         force screening accepts a combination when the origin is
-                                      within this (infinity norm) of the convex hull of its
-                                      friction-edge directions. It is looser than
-                                      ``DIRECTION_TOL`` because it is read off an LP solution,
-                                      whose accuracy is about 1e-8.
-``LP_RTOL``              1e-7         decisions read off an LP optimum (emptiness, redundancy)
-                                      treat slacks below ``LP_RTOL * s`` as zero.
-``FORCE_RTOL``           1e-6         force residuals (equilibrium, friction, minimum normal
-                                      force) must be below ``FORCE_RTOL`` times the largest
-                                      force, wrench or minimum normal force involved.
-``MU_MAX``               1e6          larger friction coefficients are refused: the cones would
-                                      be half-planes to within 1e-6 rad, and a cone's two edges
-                                      nearly antipodal, so rounding would decide equilibrium.
-=======================  ===========  ==========================================================
-
-Dimensionless thresholds of the linear algebra, used internally:
-
-=======================  ===========  ==========================================================
-``SAME_DIRECTION_ATOL``  1e-12        unit inequality rows (or hyperplane normals) closer than
-                                      this are the same direction (duplicates are merged).
-``SINGULAR_RTOL``        1e-10        an active set whose smallest singular value is below this
-                                      fraction of its largest is singular (no vertex).
-``ZERO_ROW_RTOL``        1e-14        an inequality row shorter than this fraction of the
-                                      longest is a zero row.
-``GENERATOR_ATOL``       1e-9         unit force-cone generators closer than this are one; a
-                                      generator within this of the cone of the others (NNLS) is
-                                      redundant.
-``POLISH_ACTIVE_RTOL``   1e-6         the QP polish treats constraints within this (relative to
-                                      the forces) of binding as active ...
-``KKT_RTOL``             1e-9         ... and keeps the polished point when stationarity and the
-                                      multipliers' signs hold to this, and its constraints to
-                                      ``1e-3 * KKT_RTOL``.
-``VOLUME_ZERO_RTOL``     1e-12        a region volume below this fraction of the box volume is 0.
-=======================  ===========  ==========================================================
+:data:`TOLERANCES` lists every constant with what it is relative to and what it decides; the
+documentation's table is generated from it, so the two cannot drift.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 __all__ = [
+    "CLOSURE_MARGIN_RTOL",
     "DIRECTION_TOL",
+    "DISPLAY_RTOL",
     "EDGE_RTOL",
+    "FLAT_RTOL",
     "FORCE_RTOL",
     "GENERATOR_ATOL",
+    "IMPLICIT_RTOL",
     "KKT_RTOL",
     "LENGTH_RTOL",
     "LP_RTOL",
     "MU_MAX",
     "POLISH_ACTIVE_RTOL",
+    "RANK_RTOL",
+    "ROUNDING_ATOL",
     "SAME_DIRECTION_ATOL",
     "SCREEN_TOL",
+    "SIGN_RTOL",
     "SINGULAR_RTOL",
+    "TIE_RTOL",
+    "TOLERANCES",
+    "Tolerance",
+    "VERTEX_RTOL",
     "VOLUME_ZERO_RTOL",
     "ZERO_ROW_RTOL",
 ]
 
 LENGTH_RTOL = 1e-9
 EDGE_RTOL = 1e-9
+VERTEX_RTOL = 1e-8
+IMPLICIT_RTOL = 3e-8
+CLOSURE_MARGIN_RTOL = 1e-8
 DIRECTION_TOL = 1e-9
 SCREEN_TOL = 1e-7
 LP_RTOL = 1e-7
 FORCE_RTOL = 1e-6
 MU_MAX = 1e6
+FLAT_RTOL = 1e-4
+DISPLAY_RTOL = 1e-5
 
 SAME_DIRECTION_ATOL = 1e-12
 SINGULAR_RTOL = 1e-10
@@ -86,3 +63,171 @@ GENERATOR_ATOL = 1e-9
 POLISH_ACTIVE_RTOL = 1e-6
 KKT_RTOL = 1e-9
 VOLUME_ZERO_RTOL = 1e-12
+RANK_RTOL = 1e-9
+SIGN_RTOL = 1e-12
+TIE_RTOL = 1e-12
+ROUNDING_ATOL = 1e-15
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """One tolerance: its name, value, what it is relative to, and what it decides."""
+
+    name: str
+    value: float
+    relative_to: str
+    meaning: str
+
+
+_SIZE = "object size s"
+
+#: Every tolerance, in the order of the documentation's table.
+TOLERANCES: tuple[Tolerance, ...] = (
+    Tolerance(
+        "LENGTH_RTOL",
+        LENGTH_RTOL,
+        _SIZE,
+        "two positions closer than this are equal; a placement within it of a boundary hyperplane or of "
+        "the edge box counts as on it (the region is closed); edge ends within it are clipped",
+    ),
+    Tolerance("EDGE_RTOL", EDGE_RTOL, _SIZE, "an edge shorter than this is a zero-length edge (a repeated vertex)"),
+    Tolerance(
+        "VERTEX_RTOL",
+        VERTEX_RTOL,
+        _SIZE,
+        "a solution of n active inequalities that satisfies every inequality within this is a vertex; "
+        "vertices closer than it are one; an inequality within it of tight at a vertex is active there; "
+        "vertices within it of a box face are put on the face",
+    ),
+    Tolerance(
+        "IMPLICIT_RTOL",
+        IMPLICIT_RTOL,
+        _SIZE,
+        "an inequality within this of tight at every vertex of a lower-dimensional polytope is one of its "
+        "implicit equalities (vertices lie within VERTEX_RTOL of the affine hull, so up to twice that off)",
+    ),
+    Tolerance(
+        "CLOSURE_MARGIN_RTOL",
+        CLOSURE_MARGIN_RTOL,
+        _SIZE,
+        "independent boxes in force closure keep this distance from every boundary hyperplane, strictly "
+        "beyond the membership tolerance LENGTH_RTOL",
+    ),
+    Tolerance(
+        "DIRECTION_TOL",
+        DIRECTION_TOL,
+        "unit directions",
+        "two unit directions whose cross product is below this are parallel (or antipodal); a positive "
+        "combination of unit directions shorter than this (infinity norm) is zero",
+    ),
+    Tolerance(
+        "SCREEN_TOL",
+        SCREEN_TOL,
+        "unit directions",
+        "force screening accepts a combination when the origin is within this (infinity norm) of the "
+        "convex hull of its friction-edge directions; looser than DIRECTION_TOL because the LP method "
+        "reads it off an LP optimum, accurate to about 1e-8",
+    ),
+    Tolerance(
+        "LP_RTOL",
+        LP_RTOL,
+        _SIZE,
+        "decisions read off an LP optimum (emptiness, redundancy, force closure) treat slacks below this "
+        "as zero; an LP answer whose primal residual, dual residual or duality gap exceeds it (relative to "
+        "the data) is refused",
+    ),
+    Tolerance(
+        "FORCE_RTOL",
+        FORCE_RTOL,
+        "largest force, wrench or min_normal",
+        "force residuals (equilibrium, friction, minimum normal force) and KKT residuals of the force QP "
+        "must be below this",
+    ),
+    Tolerance(
+        "MU_MAX",
+        MU_MAX,
+        "(a bound on mu)",
+        "larger friction coefficients are refused: the cones would be half-planes to within 1e-6 rad and "
+        "which forces balance would be decided by rounding",
+    ),
+    Tolerance(
+        "FLAT_RTOL",
+        FLAT_RTOL,
+        _SIZE,
+        "a pair of span vectors whose widest independent box is thinner than this is scored by that box, "
+        "not by a log-volume solve (interior-point backends are inaccurate there)",
+    ),
+    Tolerance(
+        "DISPLAY_RTOL",
+        DISPLAY_RTOL,
+        _SIZE,
+        "the command line rounds printed box corners to this, so that a corner 2e-8 from an edge's end "
+        "prints as the end",
+    ),
+    Tolerance(
+        "SAME_DIRECTION_ATOL",
+        SAME_DIRECTION_ATOL,
+        "unit rows",
+        "unit inequality rows (or hyperplane normals) closer than this are the same direction; duplicates are merged",
+    ),
+    Tolerance(
+        "SINGULAR_RTOL",
+        SINGULAR_RTOL,
+        "largest singular value",
+        "an active set whose smallest singular value is below this fraction of its largest is singular (no vertex)",
+    ),
+    Tolerance("ZERO_ROW_RTOL", ZERO_ROW_RTOL, "longest row", "an inequality row shorter than this is a zero row"),
+    Tolerance(
+        "GENERATOR_ATOL",
+        GENERATOR_ATOL,
+        "unit generators",
+        "unit force-cone generators closer than this are one; a generator within this of the cone of the "
+        "others (NNLS) is redundant",
+    ),
+    Tolerance(
+        "POLISH_ACTIVE_RTOL",
+        POLISH_ACTIVE_RTOL,
+        "largest force",
+        "the QP polish treats constraints within this of binding as active",
+    ),
+    Tolerance(
+        "KKT_RTOL",
+        KKT_RTOL,
+        "largest force",
+        "the polished QP point is kept when stationarity and the multipliers' signs hold to this, and its "
+        "constraints to 1e-3 of it",
+    ),
+    Tolerance(
+        "VOLUME_ZERO_RTOL",
+        VOLUME_ZERO_RTOL,
+        "box volume",
+        "a region volume below this fraction of the box volume is 0 (cancellation in box minus failing sets)",
+    ),
+    Tolerance(
+        "RANK_RTOL",
+        RANK_RTOL,
+        "torque row",
+        "primitive wrenches have rank 3 when the torque row's part orthogonal to the force rows is longer than this",
+    ),
+    Tolerance(
+        "SIGN_RTOL",
+        SIGN_RTOL,
+        "largest |A| entry",
+        "hyperplane coefficients within this of zero do not count against A's single sign (monotone "
+        "boundary functions)",
+    ),
+    Tolerance(
+        "TIE_RTOL",
+        TIE_RTOL,
+        "the values compared",
+        "a candidate box must beat the best so far by more than this (relative) to replace it; box corners "
+        "that cross by less than this (in units of the object's size) after a solve are rounding",
+    ),
+    Tolerance(
+        "ROUNDING_ATOL",
+        ROUNDING_ATOL,
+        "dimensionless data of order 1",
+        "guard against rounding in quick infeasibility tests and stopping rules of problems posed in units "
+        "of the object's size",
+    ),
+)
