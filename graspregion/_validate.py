@@ -95,3 +95,24 @@ def check_nonnegative(name: str, value: object) -> float:
     if not math.isfinite(result) or result < 0:
         raise InvalidInput(f"{name} must be a finite number >= 0, got {value!r}")
     return result
+
+
+def check_placement_array(placements: ArrayLike, fingers: int) -> NDArray[np.float64]:
+    """One ``(n,)`` placement or ``(m, n)`` placements as finite floats (not checked against the box)."""
+    try:
+        values = np.array(placements, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidInput(f"placements must be numbers, of shape ({fingers},) or (m, {fingers})") from None
+    if values.ndim not in (1, 2) or values.shape[-1] != fingers:
+        raise InvalidInput(f"placements must have shape ({fingers},) or (m, {fingers}), got {values.shape}")
+    if not np.isfinite(values).all():
+        bad = np.argwhere(~np.isfinite(values.reshape(-1, fingers)))[0]
+        raise InvalidInput(f"placement {int(bad[0])} has a coordinate that is not a finite number")
+    return values
+
+
+def check_positive(name: str, value: object) -> float:
+    result = check_nonnegative(name, value)
+    if result <= 0:
+        raise InvalidInput(f"{name} must be a finite number > 0, got {value!r}")
+    return result

@@ -27,33 +27,29 @@ degenerate placements where several hyperplanes meet: the interior minus degener
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
-from .exceptions import InvalidInput
-from .hyperplanes import boundary_hyperplanes
+from .contact import PlanarContacts
 from .polygon import Polygon
 from .solvers import solve_lp
-from .tolerances import LENGTH_RTOL, LP_RTOL
+from .tolerances import LENGTH_RTOL, LP_RTOL, RANK_RTOL
 
-__all__ = ["GraspGeometry", "primitive_wrenches"]
-
-# A wrench matrix has rank 3 when the torque row's part orthogonal to the force rows is longer
-# than this (the rows are in force units, torques over rho).
-RANK_RTOL = 1e-9
+__all__ = ["every_cone_edge_in_play", "force_closure", "force_closure_lp", "primitive_wrenches", "spans_wrench_space"]
 
 
 def primitive_wrenches(
-    polygon: Polygon, edges: tuple[int, ...], l: ArrayLike, mu: float, *, torque_scale: float | None = None
+    polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float, *, torque_scale: float | None = None
 ) -> NDArray[np.float64]:
     """The primitive contact wrenches at one or many placements.
 
     Parameters
     ----------
+    polygon, edges, mu
+        The object, the fingers' edges and the friction coefficient.
     l
         ``(n,)`` placement or ``(m, n)`` placements.
     torque_scale
@@ -61,111 +57,85 @@ def primitive_wrenches(
 
     Returns
     -------
-    ``(3, 2n)`` or ``(m, 3, 2n)``: column ``2 i + c`` is ``(ê_ic, (r_i - c) x ê_ic / rho)``, the
-    force scaled to a unit normal component.
+    ``(3, 2n)`` or ``(m, 3, 2n)``: column ``2 i + c`` is ``(ê_ic, (r_i - o) x ê_ic / rho)``, the
+    force scaled to a unit normal component, its torque about the centroid ``o``.
     """
-    rho = polygon.size if torque_scale is None else float(torque_scale)
-    placements = np.asarray(l, dtype=float)
+    _validate.check_polygon(polygon)
+    contacts = polygon.contacts(edges, mu)
+    rows = _validate.check_placement_array(l, contacts.fingers)
+    rho = None if torque_scale is None else _validate.check_positive("torque_scale", torque_scale)
+    return contacts.primitive_wrenches(rows, torque_scale=rho)
+
+
+def every_cone_edge_in_play(span_vectors: NDArray[np.float64]) -> bool:
+    """Whether every friction-cone edge appears in some span vector (some balancing force uses it)."""
+    return bool(span_vectors.shape[1]) and bool(np.all(span_vectors.max(axis=1) > 0))
+
+
+def spans_wrench_space(contacts: PlanarContacts, placements: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether the primitive wrenches at each of ``(m, n)`` placements span R^3 (rank 3), ``(m,)``.
+
+    The force rows do not depend on the placement; they have rank 2 unless every cone edge is
+    parallel (``mu = 0`` with parallel edges). Rank 3 then needs the torque row to stick out of
+    their span: its part orthogonal to them (one projection for all placements) must be longer than
+    ``RANK_RTOL`` relative to it.
+    """
+    W = contacts.primitive_wrenches(placements)  # (m, 3, 2n)
+    forces, torque = W[0, :2, :], W[:, 2, :]
+    residual = torque - torque @ (np.linalg.pinv(forces) @ forces)
+    scale = np.maximum(np.linalg.norm(torque, axis=1), 1.0)
+    return (np.linalg.matrix_rank(forces) == 2) & (np.linalg.norm(residual, axis=1) > RANK_RTOL * scale)
+
+
+def force_closure(
+    contacts: PlanarContacts,
+    span_vectors: NDArray[np.float64],
+    moment_A: NDArray[np.float64],
+    moment_b: NDArray[np.float64],
+    placements: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """Force closure at each of ``(m, n)`` placements, by the characterisation in the module docstring."""
     rows = np.atleast_2d(placements)
-    cones = polygon.friction_edges(mu)[list(edges)] * np.hypot(1.0, mu)  # (n, 2, 2) unit normal part
-    arms = polygon.contact_points(edges, rows) - polygon.centroid  # (m, n, 2)
-    torques = arms[:, :, None, 0] * cones[None, :, :, 1] - arms[:, :, None, 1] * cones[None, :, :, 0]
-    forces = np.broadcast_to(cones.reshape(1, -1, 2), (len(rows), 2 * len(edges), 2))
-    wrenches = np.concatenate([forces.transpose(0, 2, 1), torques.reshape(len(rows), 1, -1) / rho], axis=1)
-    return wrenches[0] if placements.ndim == 1 else wrenches
+    if span_vectors.shape[1] == 0:
+        return np.zeros(len(rows), dtype=bool)
+    distances = (rows @ moment_A + moment_b) / np.linalg.norm(moment_A, axis=0)
+    tol = LENGTH_RTOL * contacts.size
+    mixed = (distances.min(axis=1) < -tol) & (distances.max(axis=1) > tol)
+    on = np.abs(distances) <= tol  # (m, J)
+    # Cone edges used by the span vectors through the placement, per placement.
+    zero_cover = ((span_vectors[None, :, :] > 0) & on[:, None, :]).any(axis=2).all(axis=1)
+    in_play = (mixed & every_cone_edge_in_play(span_vectors)) | zero_cover
+    in_box = np.all((rows >= -tol) & (rows <= contacts.lengths + tol), axis=1)
+    return in_box & in_play & spans_wrench_space(contacts, rows)
 
 
-@dataclass(frozen=True, eq=False)
-class GraspGeometry:
-    """What a region needs, beyond its hyperplanes, to decide force closure and quality."""
+def force_closure_lp(
+    contacts: PlanarContacts, placements: NDArray[np.float64], *, lp_solver: str | None = None
+) -> NDArray[np.bool_]:
+    """Force closure by LP, one placement at a time: the reference for :func:`force_closure`.
 
-    polygon: Polygon
-    edges: tuple[int, ...]
-    mu: float
-    span_vectors: NDArray[np.float64]
-
-    @cached_property
-    def hyperplanes(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``A`` and ``b`` of eq. 14 and 16 for these span vectors."""
-        return boundary_hyperplanes(self.polygon, self.edges, self.mu, self.span_vectors)
-
-    @cached_property
-    def every_edge_in_play(self) -> bool:
-        """Whether every friction-cone edge appears in some span vector."""
-        return bool(self.span_vectors.shape[1]) and bool(np.all(self.span_vectors.max(axis=1) > 0))
-
-    def spans(self, placements: NDArray[np.float64]) -> NDArray[np.bool_]:
-        """Whether the primitive wrenches at each placement span R^3 (rank 3), ``(m,)``.
-
-        The force rows do not depend on the placement; they have rank 2 unless every cone edge is
-        parallel (``mu = 0`` with parallel edges). Rank 3 then needs the torque row to stick out
-        of their span: its part orthogonal to them (one projection for all placements) must be
-        longer than ``RANK_RTOL`` relative to it.
-        """
-        W = primitive_wrenches(self.polygon, self.edges, placements, self.mu)  # (m, 3, 2n)
-        forces, torque = W[0, :2, :], W[:, 2, :]
-        residual = torque - torque @ (np.linalg.pinv(forces) @ forces)
-        scale = np.maximum(np.linalg.norm(torque, axis=1), 1.0)
-        return (np.linalg.matrix_rank(forces) == 2) & (np.linalg.norm(residual, axis=1) > RANK_RTOL * scale)
-
-    def force_closure(self, placements: ArrayLike) -> NDArray[np.bool_]:
-        """Force closure at each placement, by the characterisation in the module docstring."""
-        rows = np.atleast_2d(np.asarray(placements, dtype=float))
-        if self.span_vectors.shape[1] == 0:
-            return np.zeros(len(rows), dtype=bool)
-        A, b = self.hyperplanes
-        distances = (rows @ A + b) / np.linalg.norm(A, axis=0)
-        tol = LENGTH_RTOL * self.polygon.size
-        mixed = (distances.min(axis=1) < -tol) & (distances.max(axis=1) > tol)
-        on = np.abs(distances) <= tol  # (m, J)
-        # Cone edges used by the span vectors through the placement, per placement.
-        zero_cover = ((self.span_vectors[None, :, :] > 0) & on[:, None, :]).any(axis=2).all(axis=1)
-        in_play = (mixed & self.every_edge_in_play) | zero_cover
-        lengths = self.polygon.edge_lengths[list(self.edges)]
-        in_box = np.all((rows >= -tol) & (rows <= lengths + tol), axis=1)
-        return in_box & in_play & self.spans(rows)
-
-    def force_closure_lp(self, placements: ArrayLike, *, solver: str | None = None) -> NDArray[np.bool_]:
-        """Force closure by LP, one placement at a time: the reference for :meth:`force_closure`.
-
-        ``max t  s.t.  W k = 0,  k >= t,  1' k = 1``: force closure when ``t > 0`` (beyond
-        ``LP_RTOL``) and ``W`` has rank 3.
-        """
-        rows = np.atleast_2d(np.asarray(placements, dtype=float))
-        result = np.zeros(len(rows), dtype=bool)
-        spans = self.spans(rows)
-        m = 2 * len(self.edges)
-        for k, l in enumerate(rows):
-            if not spans[k]:
-                continue
-            W = primitive_wrenches(self.polygon, self.edges, l, self.mu)
-            c = np.zeros(m + 1)
-            c[-1] = -1.0
-            A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])  # t - k_i <= 0
-            A_eq = np.vstack([np.hstack([W, np.zeros((3, 1))]), np.concatenate([np.ones(m), [0.0]])])
-            b_eq = np.concatenate([np.zeros(3), [1.0]])
-            cap = np.zeros((1, m + 1))
-            cap[0, -1] = 1.0
-            solution = solve_lp(
-                c, np.vstack([A_ub, cap]), np.concatenate([np.zeros(m), [1.0]]), A_eq, b_eq, solver=solver
-            )
-            result[k] = -solution.objective > LP_RTOL
-        return result
-
-
-def check_geometry(geometry: GraspGeometry | None) -> GraspGeometry:
-    if geometry is None:
-        raise InvalidInput(
-            "this region was built from hyperplanes alone; build it through a Candidate for force closure"
+    ``max t  s.t.  W k = 0,  k >= t,  1' k = 1``: force closure when ``t > 0`` (beyond
+    ``LP_RTOL``) and ``W`` has rank 3. Placements outside the edge box are not in force closure.
+    """
+    rows = np.atleast_2d(placements)
+    result = np.zeros(len(rows), dtype=bool)
+    tol = LENGTH_RTOL * contacts.size
+    in_box = np.all((rows >= -tol) & (rows <= contacts.lengths + tol), axis=1)
+    spans = spans_wrench_space(contacts, rows) & in_box
+    m = 2 * contacts.fingers
+    for k, l in enumerate(rows):
+        if not spans[k]:
+            continue
+        W = contacts.primitive_wrenches(l)
+        c = np.zeros(m + 1)
+        c[-1] = -1.0
+        A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])  # t - k_i <= 0
+        A_eq = np.vstack([np.hstack([W, np.zeros((3, 1))]), np.concatenate([np.ones(m), [0.0]])])
+        b_eq = np.concatenate([np.zeros(3), [1.0]])
+        cap = np.zeros((1, m + 1))
+        cap[0, -1] = 1.0
+        solution = solve_lp(
+            c, np.vstack([A_ub, cap]), np.concatenate([np.zeros(m), [1.0]]), A_eq, b_eq, solver=lp_solver
         )
-    return geometry
-
-
-def validated_placements(geometry: GraspGeometry, placements: ArrayLike) -> NDArray[np.float64]:
-    rows = np.asarray(placements, dtype=float)
-    if rows.ndim not in (1, 2) or rows.shape[-1] != len(geometry.edges):
-        raise InvalidInput(
-            f"points must have shape ({len(geometry.edges)},) or (m, {len(geometry.edges)}), got {rows.shape}"
-        )
-    _validate.check_polygon(geometry.polygon)
-    return rows
+        result[k] = -solution.objective > LP_RTOL
+    return result

@@ -21,14 +21,14 @@ problem is convex: ``G_j(b) <= 0``, ``G_k(a) >= 0``, ``0 <= a <= b <= L`` (and `
 box around ``p``), maximising ``sum_i log(b_i - a_i)`` (volume; an exponential-cone problem) or
 the smallest width ``min_i (b_i - a_i)`` (an LP). The best of the ``J^2`` pairs is the global
 optimum, for any number of fingers. For force closure the conditions are strict (``< 0``,
-``> 0``): they are imposed with a margin of ``10 * LENGTH_RTOL * size`` in distance.
+``> 0``): they are imposed with a margin of ``CLOSURE_MARGIN_RTOL * size`` in distance.
 
 Numerics. The problems are posed in units of the object's size. The width LP decides whether a
 pair admits a box; a pair whose widest box is thinner than :data:`FLAT_RTOL` of the size is
 scored by that box rather than by the volume problem, on which interior-point solvers are
 inaccurate then. So when every box in the region is that thin (near-degenerate regions, such as
 ``mu`` below ~1e-4), the box returned maximises the smallest width, not the volume. The solver's
-corners are snapped to an edge's end within ``10 * LENGTH_RTOL * size`` and then moved back onto
+corners are snapped to an edge's end within ``VERTEX_RTOL * size`` and then moved back onto
 the right side of their hyperplanes, so that the returned box lies inside the region, not ~1e-8
 outside it.
 """
@@ -40,17 +40,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._deprecation import renamed_keywords
 from .exceptions import InvalidInput, NotGraspable, SolverError
-from .solvers import CONIC_FALLBACKS, LP_FALLBACKS, run_cvxpy, with_fallbacks
-from .tolerances import LENGTH_RTOL
+from .solvers import run_cvxpy, with_fallbacks
+from .tolerances import CLOSURE_MARGIN_RTOL, FLAT_RTOL, LENGTH_RTOL, ROUNDING_ATOL, SIGN_RTOL, TIE_RTOL, VERTEX_RTOL
 
 __all__ = ["IndependentBox", "largest_box"]
 
 OBJECTIVES = ("volume", "width")
-#: A pair of span vectors whose widest box is thinner than this (relative to the object's size)
-#: is scored by that box, not by a log-volume solve (see ``_pair_box``): below it every backend
-#: reports the log-volume problem inaccurate (seen with widths of 1e-6 at mu = 1e-6).
-FLAT_RTOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -100,6 +97,7 @@ class IndependentBox:
         return bool(inside) if x.ndim == 1 else inside
 
 
+@renamed_keywords(solver="conic_solver")
 def largest_box(
     A: NDArray[np.float64],
     b: NDArray[np.float64],
@@ -110,7 +108,7 @@ def largest_box(
     around: ArrayLike | None = None,
     objective: str = "volume",
     closure: bool = False,
-    solver: str | None = None,
+    conic_solver: str | None = None,
 ) -> IndependentBox:
     """The largest box inside the region ``{min_j g_j <= 0 <= max_j g_j}`` within ``[0, L]``.
 
@@ -128,8 +126,9 @@ def largest_box(
         ``"volume"`` (default) or ``"width"`` (the smallest interval).
     closure
         Require force closure (strict inequalities, with a margin) instead of equilibrium.
-    solver
-        cvxpy solver for the pair problems; default Clarabel, with fallbacks.
+    conic_solver
+        cvxpy backend for the pair problems (the width LP and the exponential-cone volume
+        program); default Clarabel, with fallbacks.
 
     Raises
     ------
@@ -143,13 +142,13 @@ def largest_box(
     n, J = A.shape
     if J == 0:
         raise NotGraspable(f"edges {edges} have no span vectors: no placement is graspable")
-    sign = 1.0 if np.all(A >= -1e-12 * np.abs(A).max()) else -1.0
-    if sign < 0 and not np.all(A <= 1e-12 * np.abs(A).max()):  # pragma: no cover - impossible for a polygon
+    sign = 1.0 if np.all(A >= -SIGN_RTOL * np.abs(A).max()) else -1.0
+    if sign < 0 and not np.all(A <= SIGN_RTOL * np.abs(A).max()):  # pragma: no cover - impossible for a polygon
         raise InvalidInput("the hyperplanes are not monotone: A must have one sign")
     norms = np.linalg.norm(A, axis=0)
     G_A, G_b = sign * A / norms, sign * b / norms  # nondecreasing, in distance units
     # Strictly beyond force_closure's own tolerance (LENGTH_RTOL * scale), whatever the rounding.
-    margin = 10 * LENGTH_RTOL * scale if closure else 0.0
+    margin = CLOSURE_MARGIN_RTOL * scale if closure else 0.0
     point = None if around is None else np.asarray(around, dtype=float)
     if point is not None and point.shape != (n,):
         raise InvalidInput(f"around must have {n} coordinates, got shape {point.shape}")
@@ -157,8 +156,10 @@ def largest_box(
     best: tuple[float, NDArray[np.float64], NDArray[np.float64], tuple[int, int]] | None = None
     for j in range(J):
         for k in range(J):
-            found = _pair_box(G_A[:, j], G_b[j], G_A[:, k], G_b[k], lengths, margin, scale, point, objective, solver)
-            if found is not None and (best is None or found[0] > best[0] + 1e-12 * abs(found[0])):
+            found = _pair_box(
+                G_A[:, j], G_b[j], G_A[:, k], G_b[k], lengths, margin, scale, point, objective, conic_solver
+            )
+            if found is not None and (best is None or found[0] > best[0] + TIE_RTOL * abs(found[0])):
                 best = (found[0], found[1], found[2], (j, k))
     if best is None:
         where = "" if point is None else f" containing l = {point.tolist()}"
@@ -183,8 +184,8 @@ def _pair_box(
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
     """The best box whose top corner satisfies ``G_j <= -margin`` and bottom ``G_k >= margin``.
 
-    The solver's corners are then snapped to an edge's end when within ``10 * LENGTH_RTOL *
-    scale`` of it, and moved back onto the right side of their hyperplanes, which solver
+    The solver's corners are then snapped to an edge's end when within ``VERTEX_RTOL * scale``
+    of it, and moved back onto the right side of their hyperplanes, which solver
     tolerance and snapping can leave them ~1e-8 beyond: the box returned is inside the region.
     The problems are posed in units of ``scale``, so that the solvers see the same numbers for
     an object of any size.
@@ -195,7 +196,10 @@ def _pair_box(
     # Quick infeasibility: the top corner can go no lower than the bottom of the box range.
     lowest_top = point if point is not None else np.zeros_like(lengths)
     highest_bottom = point if point is not None else lengths
-    if top_a @ lowest_top + top_b > -margin + 1e-15 or bottom_a @ highest_bottom + bottom_b < margin - 1e-15:
+    if (
+        top_a @ lowest_top + top_b > -margin + ROUNDING_ATOL
+        or bottom_a @ highest_bottom + bottom_b < margin - ROUNDING_ATOL
+    ):
         return None
 
     def solve(goal_name: str) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
@@ -219,16 +223,18 @@ def _pair_box(
             problem = cp.Problem(cp.Maximize(goal), constraints)
             try:
                 run_cvxpy(problem, name)
-            except SolverError:
+            except SolverError as exn:
                 # Only the width LP decides feasibility; the volume problem is solved once it has
                 # found a box of positive width, so "infeasible" there is a solver failure.
-                if goal_name == "width" and problem.status in ("infeasible", "infeasible_inaccurate"):
+                if goal_name == "width" and exn.status in ("infeasible", "infeasible_inaccurate"):
                     return None
                 raise
             return float(problem.value), np.asarray(lower.value, dtype=float), np.asarray(upper.value, dtype=float)
 
-        chain = CONIC_FALLBACKS if goal_name == "volume" else LP_FALLBACKS
-        return with_fallbacks(solver, attempt, fallbacks=chain)[0]
+        kind = "conic" if goal_name == "volume" else "lp"
+        return with_fallbacks(
+            kind, solver, attempt, label="independent-box " + ("conic program" if kind == "conic" else "LP")
+        )[0]
 
     # The width LP first: it is robust, and it decides feasibility. When its box is thinner than
     # FLAT_RTOL the log-volume problem has almost no interior and interior-point methods stall on
@@ -240,7 +246,7 @@ def _pair_box(
     if result is None:
         return None
     _, lower, upper = result
-    snap = 10 * LENGTH_RTOL
+    snap = VERTEX_RTOL
     lower = np.clip(np.where(lower <= snap, 0.0, lower), 0.0, lengths)
     upper = np.clip(np.where(upper >= lengths - snap, lengths, upper), lower, lengths)
     # top_a and bottom_a are unit vectors with nonnegative entries, so stepping a corner along
@@ -252,7 +258,7 @@ def _pair_box(
         lower = lower + max(float(margin - (bottom_a @ lower + bottom_b)), 0.0) * bottom_a
         # With a force-closure margin, crossing means the solver accepted an infeasible pair
         # within its tolerance (the 1e-8 margin is at it): there is no box for this pair.
-        if margin > 0 and np.any(lower > upper + 1e-12):
+        if margin > 0 and np.any(lower > upper + TIE_RTOL):
             return None
         lower = np.clip(np.minimum(lower, upper), 0.0, lengths)
         upper = np.clip(upper, lower, lengths)

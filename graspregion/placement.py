@@ -34,12 +34,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
-from .exceptions import InvalidInput, NotGraspable, SolverError
-from .forces import contact_rows, min_norm_forces
+from ._deprecation import dropped_polygon_argument, renamed_keywords
+from .analysis import Candidate
+from .closure import every_cone_edge_in_play
+from .exceptions import InvalidInput, NotGraspable
+from .forces import min_norm_forces
 from .quality import epsilons
-from .region import Candidate
-from .solvers import available_qp_solvers, resolve_qp_solver, solve_lp, solve_qp
-from .tolerances import FORCE_RTOL
+from .solvers import resolve_lp_solver, resolve_qp_solver, solve_least_norm, solve_lp
+from .tolerances import FORCE_RTOL, ROUNDING_ATOL
 
 __all__ = ["OptimalPlacement", "optimal_placement"]
 
@@ -79,10 +81,10 @@ class OptimalPlacement:
     method: str
 
 
+@dropped_polygon_argument(with_mu=True)
+@renamed_keywords(solver="qp_solver")
 def optimal_placement(
-    polygon: object,
     candidate: Candidate,
-    mu: float | None = None,
     *,
     wrench: ArrayLike = (0.0, 0.0, 0.0),
     objective: str = "min-force",
@@ -90,18 +92,15 @@ def optimal_placement(
     tolerance: float = 1e-3,
     max_evaluations: int = 20_000,
     torque_scale: float | None = None,
-    solver: str | None = None,
+    qp_solver: str | None = None,
+    lp_solver: str | None = None,
 ) -> OptimalPlacement:
     """The best placement on a candidate's edges (see the module docstring for the methods).
 
     Parameters
     ----------
-    polygon
-        The object (must be the candidate's).
     candidate
-        The edge combination.
-    mu
-        Friction coefficient; default the candidate's (must match it when given).
+        The edge combination (it knows its polygon and mu).
     wrench
         External wrench to hold against (torque about the origin).
     objective
@@ -116,89 +115,79 @@ def optimal_placement(
         reports the gap it could certify.
     torque_scale
         ``rho`` for the epsilons; default the object's size.
-    solver
-        qpsolvers backend for the forces.
+    qp_solver
+        qpsolvers backend for the forces and the min-force QP.
+    lp_solver
+        cvxpy backend for the feasibility and centring LPs.
 
     Raises
     ------
     NotGraspable
         When no placement works (no forces hold the object, or no force closure anywhere).
+
+    Notes
+    -----
+    The old call ``optimal_placement(polygon, candidate, mu, ..., solver=...)`` still works, with a
+    deprecation warning.
     """
-    if polygon is not candidate.polygon:
-        raise InvalidInput("polygon must be the candidate's polygon")
-    friction = candidate.mu if mu is None else _validate.check_mu(mu)
-    if abs(friction - candidate.mu) > 1e-15:
-        raise InvalidInput(f"mu = {friction:g} differs from the candidate's mu = {candidate.mu:g}")
+    if not isinstance(candidate, Candidate):
+        raise InvalidInput(f"candidate must be a graspregion Candidate, got {type(candidate).__name__}")
     if objective not in OBJECTIVES:
         raise InvalidInput(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
     load = _validate.check_wrench(wrench)
     normal = _validate.check_nonnegative("min_normal", min_normal)
+    resolve_qp_solver(qp_solver)
+    resolve_lp_solver(lp_solver)
     if objective == "min-force":
-        return _least_force(candidate, load, normal, solver)
+        return _least_force(candidate, load, normal, qp_solver, lp_solver)
     if not 0 < tolerance < 1:
         raise InvalidInput(f"tolerance must be between 0 and 1, got {tolerance!r}")
-    return _best_epsilon(candidate, objective, load, normal, tolerance, int(max_evaluations), torque_scale, solver)
+    rho = None if torque_scale is None else _validate.check_positive("torque_scale", torque_scale)
+    return _best_epsilon(candidate, objective, load, normal, tolerance, int(max_evaluations), rho, qp_solver)
 
 
 def _least_force(
-    candidate: Candidate, wrench: NDArray[np.float64], min_normal: float, solver: str | None
+    candidate: Candidate,
+    wrench: NDArray[np.float64],
+    min_normal: float,
+    qp_solver: str | None,
+    lp_solver: str | None,
 ) -> OptimalPlacement:
-    polygon, edges, mu = candidate.polygon, candidate.edges, candidate.mu
-    n = len(edges)
-    index = list(edges)
-    normals = polygon.inward_normals[index]
-    tangents = polygon.edge_directions[index]
-    lengths = polygon.edge_lengths[index]
-    c = polygon.reference_point
-    size = polygon.size
+    polygon, edges = candidate.polygon, candidate.edges
+    contacts = candidate.contacts
+    n = contacts.fingers
+    size = contacts.size
     sign = 1.0 if polygon.is_counterclockwise else -1.0
-    arms = polygon.edge_starts[index] - c
-    torque_c = wrench[2] - (c[0] * wrench[1] - c[1] * wrench[0])
+    # Torque balance: base . F + s sum l_i N_i + tau_c = 0 (t_i x f_i = s N_i), so sum l_i N_i =
+    # T(F) with T(F) = -s (base . F + tau_c); feasible l exist iff 0 <= T <= sum L_i N_i.
+    T_row, T_const = -sign * contacts.base_torque_row, -sign * contacts.torque_about_reference(wrench)
+    G_cone, h_cone, A_cone, b_cone = contacts.cone_constraints(min_normal)
+    G = np.vstack([G_cone, -T_row / size, (T_row - contacts.lengths @ contacts.normal_rows) / size])
+    h = np.concatenate([h_cone, [T_const / size, -T_const / size]])
+    A = np.vstack([np.tile(np.eye(2), n), A_cone])
+    b = np.concatenate([-wrench[:2], b_cone])
 
-    # Rows over F = [f_1x f_1y ... f_nx f_ny].
-    normal_rows = np.zeros((n, 2 * n))
-    for i in range(n):
-        normal_rows[i, 2 * i : 2 * i + 2] = normals[i]
-    base_torque = np.ravel(np.column_stack([-arms[:, 1], arms[:, 0]]))  # sum (r0_i - c) x f_i
-    # Torque balance: base_torque . F + s sum l_i N_i + torque_c = 0, so sum l_i N_i = T(F) with
-    # T(F) = -s (base_torque . F + torque_c); feasible l exist iff 0 <= T <= sum L_i N_i.
-    T_row, T_const = -sign * base_torque, -sign * torque_c
-    G_rows, h_values, A_rows, b_values = contact_rows(normals, tangents, mu, min_normal)
-    A_rows.insert(0, np.tile(np.eye(2), n))
-    b_values.insert(0, -wrench[:2])
-    G_rows.append(-T_row / size)  # T >= 0
-    h_values.append(T_const / size)
-    G_rows.append((T_row - lengths @ normal_rows) / size)  # T <= sum L_i N_i
-    h_values.append(-T_const / size)
-    G, h = np.array(G_rows), np.array(h_values)
-    A, b = np.vstack(A_rows), np.concatenate(b_values)
-
-    name = resolve_qp_solver(solver)
-    chain = [name] if solver is not None else [name, *(s for s in available_qp_solvers() if s != name)]
-    forces = None
-    for backend in chain:
-        solution = solve_qp(2.0 * np.eye(2 * n), np.zeros(2 * n), G, h, A, b, solver=backend)
-        if solution.x is not None:
-            forces = solution.x
-            break
-    if forces is None:
-        # Decide infeasibility by LP (largest violation), as min_norm_forces does.
-        m = 2 * n
-        A_ub = np.block([[G, -np.ones((len(h), 1))], [A, -np.ones((len(b), 1))], [-A, -np.ones((len(b), 1))]])
-        cost = np.zeros(m + 1)
-        cost[-1] = 1.0
-        cap = np.zeros((1, m + 1))
-        cap[0, -1] = -1.0
-        violation = solve_lp(cost, np.vstack([A_ub, cap]), np.concatenate([h, b, -b, [0.0]])).objective
-        if violation <= FORCE_RTOL * max(1.0, min_normal):
-            raise SolverError(name, "failed", "on a feasible optimal-placement QP")
-        raise NotGraspable(f"no placement on edges {edges} holds the object against wrench {wrench.tolist()}")
-
-    N = normal_rows @ forces
-    target = float(np.clip(T_row @ forces + T_const, 0.0, lengths @ N))
-    placement = _central_placement(N, target, lengths)
+    forces = solve_least_norm(
+        G,
+        h,
+        A,
+        b,
+        scale=max(1.0, min_normal),
+        rtol=FORCE_RTOL,
+        qp_solver=qp_solver,
+        lp_solver=lp_solver,
+        label="optimal-placement QP",
+        infeasible=lambda: NotGraspable(
+            f"no placement on edges {edges} holds the object against wrench {wrench.tolist()}"
+        ),
+    )
+    N = contacts.normal_rows @ forces
+    target = float(np.clip(T_row @ forces + T_const, 0.0, contacts.lengths @ N))
+    placement = _central_placement(N, target, contacts.lengths, lp_solver)
     # The forces at that placement, polished and checked by min_norm_forces (the same optimum).
-    held = min_norm_forces(polygon, edges, placement, mu, wrench=wrench, min_normal=min_normal, solver=solver)
+    held = min_norm_forces(
+        polygon, edges, placement, candidate.mu, wrench=wrench, min_normal=min_normal, qp_solver=qp_solver
+    )
     return OptimalPlacement(
         placement=placement,
         forces=held,
@@ -210,7 +199,9 @@ def _least_force(
     )
 
 
-def _central_placement(N: NDArray[np.float64], target: float, lengths: NDArray[np.float64]) -> NDArray[np.float64]:
+def _central_placement(
+    N: NDArray[np.float64], target: float, lengths: NDArray[np.float64], lp_solver: str | None
+) -> NDArray[np.float64]:
     """The placement realising a torque target that stays farthest from the edges' ends.
 
     Among ``l`` in ``[0, L]`` with ``sum N_i l_i = target``, the one whose nearest edge end is
@@ -235,6 +226,7 @@ def _central_placement(N: NDArray[np.float64], target: float, lengths: NDArray[n
         np.concatenate([rhs, [0.0]]),
         np.concatenate([N, [0.0]])[None, :],
         np.array([target]),
+        solver=lp_solver,
     )
     return np.clip(solution.x[:n], 0.0, lengths)
 
@@ -247,26 +239,23 @@ def _best_epsilon(
     tolerance: float,
     max_evaluations: int,
     torque_scale: float | None,
-    solver: str | None,
+    qp_solver: str | None,
 ) -> OptimalPlacement:
     polygon, edges, mu = candidate.polygon, candidate.edges, candidate.mu
-    region = candidate.region
-    if region.geometry is None or not region.geometry.every_edge_in_play:
+    if not every_cone_edge_in_play(candidate.span_vectors):
         raise NotGraspable(f"edges {edges}: some friction-cone edge never balances, so no grasp is in force closure")
     rho = polygon.size if torque_scale is None else float(torque_scale)
     bound = "l1" if objective == "epsilon-l1" else "linf"
     n = len(edges)
     lipschitz = (1.0 if bound == "l1" else float(n)) / rho
-    lengths = region.lengths
-
-    geometry = region.geometry
+    lengths = candidate.contacts.lengths
 
     def radius(low: NDArray[np.float64], high: NDArray[np.float64]) -> float:
         return lipschitz * float(np.max(high - low)) / 2
 
     low, high = np.zeros(n), lengths.copy()
     centre = (low + high) / 2
-    best_value = float(epsilons(geometry, centre[None, :], bound, rho)[0])
+    best_value = float(epsilons(candidate, centre[None, :], bound, rho)[0])
     best_point, evaluations = centre, 1
     # Max-heap on the upper bound: (-bound, counter, low, high).
     heap = [(-(best_value + radius(low, high)), 0, low, high)]
@@ -276,7 +265,7 @@ def _best_epsilon(
         # Split the most promising boxes in a batch, so that their children are evaluated in one
         # vectorised call. The search ends when no box can beat the best by the tolerance.
         batch: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
-        while heap and len(batch) < _BATCH and -heap[0][0] > best_value * (1 + tolerance) + 1e-15:
+        while heap and len(batch) < _BATCH and -heap[0][0] > best_value * (1 + tolerance) + ROUNDING_ATOL:
             entry = heapq.heappop(heap)
             batch.append((entry[2], entry[3]))
         children = []
@@ -289,7 +278,7 @@ def _best_epsilon(
         if not children:
             break
         points = np.array([(a + b) / 2 for a, b in children])
-        values = epsilons(geometry, points, bound, rho)
+        values = epsilons(candidate, points, bound, rho)
         evaluations += len(children)
         if values.max() > best_value:
             best_value, best_point = float(values.max()), points[int(np.argmax(values))]
@@ -305,7 +294,7 @@ def _best_epsilon(
     gap = max(0.0, max(remaining, pruned) - best_value)
     if best_value <= 0:
         raise NotGraspable(f"no placement on edges {edges} found in force closure ({evaluations} evaluations)")
-    forces = min_norm_forces(polygon, edges, best_point, mu, wrench=wrench, min_normal=min_normal, solver=solver)
+    forces = min_norm_forces(polygon, edges, best_point, mu, wrench=wrench, min_normal=min_normal, qp_solver=qp_solver)
     return OptimalPlacement(
         placement=best_point,
         forces=forces,

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._linalg import cross2
+from .contact import PlanarContacts, cone_edges
 from .exceptions import InvalidPolygon
 from .tolerances import EDGE_RTOL, LENGTH_RTOL
 
@@ -155,8 +156,16 @@ class Polygon:
         -------
         ``(d, 2, 2)`` array: ``[i, 0]`` is ``e_i1`` and ``[i, 1]`` is ``e_i2``.
         """
-        cone = np.stack([self._normals + mu * self._directions, self._normals - mu * self._directions], axis=1)
-        return cone / np.linalg.norm(cone, axis=2, keepdims=True)
+        return cone_edges(self._normals, self._directions, mu)
+
+    def contacts(self, edges: Sequence[int], mu: float) -> PlanarContacts:
+        """The contact model of fingers on ``edges`` with friction ``mu`` (:mod:`graspregion.contact`).
+
+        Every step of the method asks the object for this, and nothing else about its shape.
+        """
+        from ._validate import check_edges, check_mu
+
+        return PlanarContacts(self, check_edges(edges, self), check_mu(mu))
 
     def contact_points(self, edges: Sequence[int], placement: ArrayLike) -> NDArray[np.float64]:
         """Finger positions ``r_i = r0_i + l_i t_i`` (eq. 9) as an ``(n, 2)`` array."""

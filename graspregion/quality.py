@@ -25,18 +25,20 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from . import _validate
-from .closure import GraspGeometry, primitive_wrenches
-from .cone import span_vectors
+from ._deprecation import renamed_keywords
 from .exceptions import InvalidInput
 from .forces import min_norm_forces_batch
 from .polygon import Polygon
-from .screening import friction_matrix
+
+if TYPE_CHECKING:
+    from .analysis import Candidate
 
 __all__ = ["QUALITY_MEASURES", "epsilon", "grasp_quality"]
 
@@ -75,6 +77,7 @@ def epsilon(wrenches: NDArray[np.float64], bound: str = "l1") -> float:
     return max(0.0, float(np.min(-hull.equations[:, -1])))
 
 
+@renamed_keywords(solver="qp_solver")
 def grasp_quality(
     polygon: Polygon,
     edges: Sequence[int],
@@ -85,7 +88,8 @@ def grasp_quality(
     wrench: ArrayLike = (0.0, 0.0, 0.0),
     min_normal: float = 1.0,
     torque_scale: float | None = None,
-    solver: str | None = None,
+    qp_solver: str | None = None,
+    lp_solver: str | None = None,
 ) -> NDArray[np.float64]:
     """A quality measure at each placement (see the module docstring).
 
@@ -94,10 +98,10 @@ def grasp_quality(
     polygon, edges, mu
         As for :func:`graspregion.force_cone`.
     placements
-        ``(m, n)`` placements (or one ``(n,)``).
+        ``(m, n)`` placements (or one ``(n,)``); an empty ``(0, n)`` array gives an empty result.
     measure
         ``"epsilon-l1"`` (default), ``"epsilon-linf"`` or ``"min-force"``.
-    wrench, min_normal, solver
+    wrench, min_normal, qp_solver, lp_solver
         For ``"min-force"``, as for :func:`graspregion.min_norm_forces`.
     torque_scale
         ``rho`` for the epsilons; default :attr:`Polygon.size`.
@@ -106,37 +110,41 @@ def grasp_quality(
     -------
     ``(m,)`` values (a 1-element array for one placement).
     """
+    from .analysis import Candidate
+
     _validate.check_polygon(polygon)
     edge_tuple = _validate.check_edges(edges, polygon)
     friction = _validate.check_mu(mu)
     if measure not in QUALITY_MEASURES:
         raise InvalidInput(f"measure must be one of {', '.join(QUALITY_MEASURES)}; got {measure!r}")
-    rows = np.atleast_2d(np.asarray(placements, dtype=float))
-    if rows.ndim != 2 or rows.shape[1] != len(edge_tuple):
-        raise InvalidInput(f"placements must have shape (m, {len(edge_tuple)}), got {np.shape(placements)}")
+    if np.size(placements) == 0:
+        return np.zeros(0)
+    rows = np.atleast_2d(_validate.check_placement_array(placements, len(edge_tuple)))
     rows = np.array([_validate.check_placement(row, edge_tuple, polygon) for row in rows]).reshape(rows.shape)
     if measure == "min-force":
         batch = min_norm_forces_batch(
-            polygon, edge_tuple, rows, friction, wrench=wrench, min_normal=min_normal, solver=solver
+            polygon,
+            edge_tuple,
+            rows,
+            friction,
+            wrench=wrench,
+            min_normal=min_normal,
+            qp_solver=qp_solver,
+            lp_solver=lp_solver,
         )
         magnitudes = np.linalg.norm(batch.forces.reshape(len(rows), -1), axis=1)
         return np.where(batch.held, magnitudes, np.inf)
-    rho = polygon.size if torque_scale is None else _validate.check_nonnegative("torque_scale", torque_scale)
-    if rho <= 0:
-        raise InvalidInput("torque_scale must be positive")
-    geometry = GraspGeometry(
-        polygon, edge_tuple, friction, span_vectors(friction_matrix(polygon, edge_tuple, friction))
-    )
-    return epsilons(geometry, rows, "l1" if measure == "epsilon-l1" else "linf", rho)
+    rho = polygon.size if torque_scale is None else _validate.check_positive("torque_scale", torque_scale)
+    return epsilons(Candidate(polygon, edge_tuple, friction), rows, "l1" if measure == "epsilon-l1" else "linf", rho)
 
 
-def epsilons(geometry: GraspGeometry, placements: NDArray[np.float64], bound: str, rho: float) -> NDArray[np.float64]:
+def epsilons(candidate: Candidate, placements: NDArray[np.float64], bound: str, rho: float) -> NDArray[np.float64]:
     """:func:`epsilon` at each of ``(m, n)`` placements (0 outside force closure), unvalidated."""
     values = np.zeros(len(placements))
-    closed = np.flatnonzero(geometry.force_closure(placements))
+    if not len(placements):
+        return values
+    closed = np.flatnonzero(candidate.force_closure(placements))
     if len(closed):
-        wrenches = primitive_wrenches(
-            geometry.polygon, geometry.edges, placements[closed], geometry.mu, torque_scale=rho
-        )
+        wrenches = candidate.contacts.primitive_wrenches(placements[closed], torque_scale=rho)
         values[closed] = [epsilon(w, bound) for w in wrenches]
     return values

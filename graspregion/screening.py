@@ -7,8 +7,8 @@ here decides it the same way: the combination passes when the *equilibrium margi
 infinity-norm distance from the origin to that hull, is at most ``SCREEN_TOL``
 (:mod:`graspregion.tolerances`).
 
-Methods
--------
+Screening methods (the ``screening=`` keyword)
+----------------------------------------------
 ``"lp"``
     The reference. The margin is the optimum of the LP
     ``min s  s.t.  -s <= E1 k <= s,  k >= 0,  1' k = 1`` (through cvxpy). Many combinations go
@@ -16,7 +16,7 @@ Methods
     the blocks are independent, so one solve gives every block's optimum.
 ``"lp-loop"``
     The same LP solved once per combination (kept for benchmarking).
-``"geometric"``
+``"closed-form"``
     A closed form, vectorised over combinations. All friction cones have the same half-angle
     ``phi = atan(mu)``, so the cone edges of a combination lie in an open half-plane exactly when
     the largest circular gap ``G`` between consecutive inward-normal angles exceeds
@@ -24,8 +24,10 @@ Methods
     edges bounding that gap, and the margin is the infinity-norm distance from the origin to that
     chord, in closed form; otherwise the margin is 0.
 ``"auto"`` (default)
-    ``"geometric"``, unless a solver is named, in which case ``"lp"``: naming a solver asks for
-    the LP.
+    ``"closed-form"``, unless an LP solver is named, in which case ``"lp"``: naming a solver asks
+    for the LP.
+
+``"geometric"`` is the deprecated name of ``"closed-form"``.
 """
 
 from __future__ import annotations
@@ -33,7 +35,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator, Sequence
-from functools import cache
 from typing import Any
 
 import numpy as np
@@ -41,9 +42,10 @@ from numpy.typing import NDArray
 
 from . import _validate
 from ._combinations import EdgeCombinations, combination_blocks
+from ._deprecation import renamed_keywords, warn_deprecated
 from .exceptions import InvalidInput, RequestTooLarge
 from .polygon import Polygon
-from .solvers import run_cvxpy, solve_lp, with_fallbacks
+from .solvers import compiled, run_cvxpy, solve_lp, with_fallbacks
 from .tolerances import SCREEN_TOL
 
 __all__ = [
@@ -57,20 +59,19 @@ __all__ = [
     "screen",
 ]
 
-SCREENING_METHODS = ("auto", "geometric", "lp", "lp-loop")
+SCREENING_METHODS = ("auto", "closed-form", "lp", "lp-loop")
 
 # Combinations per block in the vectorised and batched methods: bounds memory and LP size.
-_GEOMETRIC_BLOCK = 1 << 17
+_CLOSED_FORM_BLOCK = 1 << 17
 _LP_BATCH = 256
 
 
 def friction_matrix(polygon: Polygon, edges: Sequence[int], mu: float) -> NDArray[np.float64]:
-    """``E1 = [e_11 e_12 e_21 e_22 ... e_n1 e_n2]`` (eq. 5), a ``(2, 2n)`` array.
-
-    Column ``2 i + c`` is friction-cone edge ``c`` of the finger on ``edges[i]``.
-    """
-    cones = polygon.friction_edges(mu)[list(edges)]
-    return cones.reshape(-1, 2).T
+    """``E1`` (eq. 5), a ``(2, 2n)`` array; deprecated: use ``polygon.contacts(edges, mu).friction_matrix``."""
+    warn_deprecated(
+        "graspregion.screening.friction_matrix is deprecated; use polygon.contacts(edges, mu).friction_matrix"
+    )
+    return polygon.contacts(edges, mu).friction_matrix
 
 
 def _margin_lp(
@@ -85,19 +86,20 @@ def _margin_lp(
     return c, A_ub, np.zeros(4 + m), np.concatenate([np.ones(m), [0.0]])[None, :]
 
 
-def equilibrium_margin(E1: NDArray[np.float64], *, solver: str | None = None) -> float:
+@renamed_keywords(solver="lp_solver")
+def equilibrium_margin(E1: NDArray[np.float64], *, lp_solver: str | None = None) -> float:
     """Infinity-norm distance from the origin to the convex hull of the columns of ``E1``, by LP.
 
     It is the optimum of ``min s  s.t.  -s <= E1 k <= s,  k >= 0,  1' k = 1``, which is always
     feasible; force equilibrium (eq. 4) holds exactly when it is zero.
     """
-    c, A_ub, b_ub, A_eq = _margin_lp(E1)
+    c, A_ub, b_ub, A_eq = _margin_lp(np.asarray(E1, dtype=float))
     # The optimum is >= 0 by construction; a backend may land a rounding error below it.
-    return max(0.0, solve_lp(c, A_ub, b_ub, A_eq, np.ones(1), solver=solver).objective)
+    return max(0.0, solve_lp(c, A_ub, b_ub, A_eq, np.ones(1), solver=lp_solver).objective)
 
 
 def equilibrium_margins(polygon: Polygon, combinations: NDArray[np.intp], mu: float) -> NDArray[np.float64]:
-    """The equilibrium margin of each combination, in closed form (see the module's ``"geometric"``).
+    """The equilibrium margin of each combination, in closed form (see the module's ``"closed-form"``).
 
     Parameters
     ----------
@@ -176,16 +178,17 @@ def _chord_distance(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[n
 #: Most combinations each method screens unless ``max_combinations`` says otherwise: about 20 s
 #: for the closed form (0.2 us a combination), 2 minutes for the batched LP and 3 minutes for one
 #: LP per combination on a 2-core machine.
-COMBINATION_LIMITS = {"geometric": 100_000_000, "lp": 2_000_000, "lp-loop": 200_000}
+COMBINATION_LIMITS = {"closed-form": 100_000_000, "lp": 2_000_000, "lp-loop": 200_000}
 
 
+@renamed_keywords(solver="lp_solver", method="screening")
 def screen(
     polygon: Polygon,
     fingers: int,
     mu: float,
     *,
-    solver: str | None = None,
-    method: str = "auto",
+    screening: str = "auto",
+    lp_solver: str | None = None,
     max_combinations: int | None = None,
 ) -> EdgeCombinations:
     """Edge combinations whose fingers can balance forces (eq. 4).
@@ -202,10 +205,11 @@ def screen(
         Number of fingers ``n``, ``2 <= n <= d``.
     mu
         Coulomb friction coefficient, ``>= 0``.
-    solver
+    screening
+        ``"auto"`` (default), ``"closed-form"``, ``"lp"`` (batched) or ``"lp-loop"``; see the
+        module docstring.
+    lp_solver
         cvxpy LP solver name (lower case) for the LP methods; default ``"clarabel"``.
-    method
-        ``"auto"`` (default), ``"geometric"``, ``"lp"`` (batched) or ``"lp-loop"``.
     max_combinations
         Refuse, before any work, to screen more combinations than this; default
         :data:`COMBINATION_LIMITS` for the method.
@@ -220,54 +224,58 @@ def screen(
     RequestTooLarge
         When there are more than ``max_combinations`` combinations.
     GraspRegionError
-        For a bad finger count, mu, method or solver name.
+        For a bad finger count, mu, screening method or solver name.
     """
     _validate.check_polygon(polygon)
     count = _validate.check_fingers(fingers, polygon)
     friction = _validate.check_mu(mu)
-    chosen = _resolve_method(method, solver)
+    chosen = resolve_screening(screening, lp_solver)
     d = polygon.num_edges
     check_combination_count(d, count, chosen, max_combinations)
     if chosen == "lp-loop":
         loop = [
             edges
             for edges in itertools.combinations(range(d), count)
-            if equilibrium_margin(friction_matrix(polygon, edges, friction), solver=solver) <= SCREEN_TOL
+            if equilibrium_margin(polygon.contacts(edges, friction).friction_matrix, lp_solver=lp_solver) <= SCREEN_TOL
         ]
         return EdgeCombinations(np.array(loop, dtype=np.intp), count)
     accepted: list[NDArray[np.integer]] = []
     for block in _blocks(d, count, chosen):
-        if chosen == "geometric":
+        if chosen == "closed-form":
             passed = _balanced(polygon, block, friction)
         else:
-            passed = _batched_lp_margins(polygon, block, friction, solver) <= SCREEN_TOL
+            passed = _batched_lp_margins(polygon, block, friction, lp_solver) <= SCREEN_TOL
         accepted.append(EdgeCombinations(block[passed], count).array)
     return EdgeCombinations(np.concatenate(accepted) if accepted else np.zeros((0, count), dtype=np.intp), count)
 
 
-def check_combination_count(d: int, n: int, method: str, limit: int | None) -> int:
-    """The number of combinations, after refusing it when it is over ``limit`` (method default)."""
+def check_combination_count(d: int, n: int, screening: str, limit: int | None) -> int:
+    """The number of combinations, after refusing it when it is over ``limit`` (the method's default)."""
     count = math.comb(d, n)
-    ceiling = COMBINATION_LIMITS[_resolve_method(method, None)] if limit is None else limit
+    ceiling = COMBINATION_LIMITS[resolve_screening(screening, None)] if limit is None else limit
     if count > ceiling:
         raise RequestTooLarge(
             f"{d} edges and {n} fingers make C({d}, {n}) = {count:,} edge combinations, more than the "
-            f"limit of {ceiling:,} for method {method!r}; use fewer fingers, simplify the polygon "
+            f"limit of {ceiling:,} for screening {screening!r}; use fewer fingers, simplify the polygon "
             "(fewer, longer edges), or pass a larger max_combinations if you mean it"
         )
     return count
 
 
-def _resolve_method(method: str, solver: str | None) -> str:
-    if method not in SCREENING_METHODS:
-        raise InvalidInput(f"method must be one of {', '.join(SCREENING_METHODS)}; got {method!r}")
-    if method == "auto":
-        return "geometric" if solver is None else "lp"
-    return method
+def resolve_screening(screening: object, lp_solver: str | None) -> str:
+    """The screening method ``screening`` asks for: ``"auto"`` resolved, ``"geometric"`` renamed."""
+    if screening == "geometric":
+        warn_deprecated("screening='geometric' is deprecated; use screening='closed-form'")
+        screening = "closed-form"
+    if screening not in SCREENING_METHODS:
+        raise InvalidInput(f"screening must be one of {', '.join(SCREENING_METHODS)}; got {screening!r}")
+    if screening == "auto":
+        return "closed-form" if lp_solver is None else "lp"
+    return str(screening)
 
 
-def _blocks(d: int, n: int, method: str) -> Iterator[NDArray[np.intp]]:
-    size = _GEOMETRIC_BLOCK if method == "geometric" else _LP_BATCH
+def _blocks(d: int, n: int, screening: str) -> Iterator[NDArray[np.intp]]:
+    size = _CLOSED_FORM_BLOCK if screening == "closed-form" else _LP_BATCH
     for block in combination_blocks(d, n, size):
         for start in range(0, len(block), size):
             yield block[start : start + size]
@@ -284,7 +292,7 @@ def _batched_lp_margins(
     padded = np.concatenate([directions, np.repeat(directions[:1], _LP_BATCH - count, axis=0)])
 
     def attempt(name: str) -> NDArray[np.float64]:
-        lp = _batched_margin_lp(directions.shape[1], name)
+        lp = compiled(("margin", directions.shape[1], name), lambda: _BatchedMarginLP(directions.shape[1]))
         lp.x_parts.value = padded[:, :, 0]
         lp.y_parts.value = padded[:, :, 1]
         run_cvxpy(lp.problem, name)
@@ -292,7 +300,7 @@ def _batched_lp_margins(
             raise RuntimeError("optimal LP without a solution")
         return np.maximum(np.asarray(lp.slack.value, dtype=float)[:count], 0.0)
 
-    margins, _ = with_fallbacks(solver, attempt)
+    margins, _ = with_fallbacks("lp", solver, attempt)
     return margins
 
 
@@ -316,9 +324,3 @@ class _BatchedMarginLP:
             -self.slack <= y_sum,
         ]
         self.problem = cp.Problem(cp.Minimize(cp.sum(self.slack)), constraints)
-
-
-@cache
-def _batched_margin_lp(m: int, solver: str) -> _BatchedMarginLP:
-    del solver  # one compiled problem per backend
-    return _BatchedMarginLP(m)
