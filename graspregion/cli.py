@@ -1,4 +1,4 @@
-"""The ``graspregion`` command line: analyze, check, demo.
+"""The ``graspregion`` command line: analyze, plan, check, demo.
 
 Exit codes: 0 on success, 2 on bad input (with one line ``error: ...`` on stderr), 1 on an
 internal failure such as a solver failure.
@@ -19,11 +19,13 @@ import numpy as np
 
 from . import __version__
 from ._table import format_matrix, format_table
+from .analysis import analyze
 from .exceptions import GraspRegionError, InvalidInput, NotGraspable, SolverError
 from .forces import force_cone, min_norm_forces
 from .io import analysis_to_dict, check_writable, load_problem, write_figure, write_json
 from .polygon import Polygon
-from .region import analyze
+from .solvers import resolve_lp_solver, resolve_qp_solver
+from .tolerances import DISPLAY_RTOL
 
 __all__ = ["main"]
 
@@ -83,7 +85,8 @@ def _build_parser() -> argparse.ArgumentParser:
     analyze_cmd.add_argument("file", help='problem file: JSON {"vertices": [[x, y], ...], "mu": 0.5}')
     analyze_cmd.add_argument("--fingers", type=int, required=True, help="number of fingers")
     analyze_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
-    analyze_cmd.add_argument("--solver", help="cvxpy LP solver (default clarabel)")
+    analyze_cmd.add_argument("--lp-solver", help="cvxpy LP solver for screening and regions (default: closed forms)")
+    analyze_cmd.add_argument("--solver", help=argparse.SUPPRESS)
     analyze_cmd.add_argument("--json", metavar="PATH", help="write the full result as JSON to PATH, or - for stdout")
     analyze_cmd.add_argument(
         "--plot", metavar="OUT", help="write a figure of the object and each region (png, pdf, svg)"
@@ -122,6 +125,8 @@ def _build_parser() -> argparse.ArgumentParser:
         "--top", type=_positive_int, default=10, help="print the best this many candidates (default 10)"
     )
     plan_cmd.add_argument("--json", metavar="PATH", help="write the plans as JSON to PATH, or - for stdout")
+    plan_cmd.add_argument("--qp-solver", help="qpsolvers backend for the force QPs (default clarabel)")
+    plan_cmd.add_argument("--lp-solver", help="cvxpy LP solver for feasibility LPs (default clarabel)")
     plan_cmd.set_defaults(run=_plan)
 
     check_cmd = commands.add_parser("check", help="check one placement and print its forces")
@@ -138,7 +143,9 @@ def _build_parser() -> argparse.ArgumentParser:
     check_cmd.add_argument(
         "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
     )
-    check_cmd.add_argument("--solver", help="qpsolvers backend for the forces (default clarabel)")
+    check_cmd.add_argument("--qp-solver", help="qpsolvers backend for the forces (default clarabel)")
+    check_cmd.add_argument("--lp-solver", help="cvxpy LP solver for the feasibility LP (default clarabel)")
+    check_cmd.add_argument("--solver", help=argparse.SUPPRESS)
     check_cmd.add_argument("--plot", metavar="OUT", help="write a figure of the grasp (png, pdf, svg)")
     check_cmd.set_defaults(run=_check)
 
@@ -160,16 +167,26 @@ def _load(path: str, mu_option: float | None) -> tuple[Polygon, float]:
     return Polygon(problem.vertices), mu
 
 
+def _deprecated_solver(args: argparse.Namespace, replacement: str) -> None:
+    """``--solver`` is the old name of ``--lp-solver`` (analyze) and ``--qp-solver`` (check)."""
+    if args.solver is None:
+        return
+    print(f"warning: --solver is deprecated; use --{replacement.replace('_', '-')}", file=sys.stderr)
+    if getattr(args, replacement) is None:
+        setattr(args, replacement, args.solver)
+
+
 def _analyze(args: argparse.Namespace) -> int:
+    _deprecated_solver(args, "lp_solver")
     polygon, mu = _load(args.file, args.mu)
     for path in (args.json, args.plot):
         if path and path != "-":
             check_writable(path)
-    analysis = analyze(polygon, args.fingers, mu, solver=args.solver)
+    analysis = analyze(polygon, args.fingers, mu, lp_solver=args.lp_solver)
     if args.plot:
         _write_plot(args.plot, lambda plot: plot.plot_analysis(analysis)["figure"])
     data = (
-        analysis_to_dict(analysis, solver=args.solver or "clarabel", limit=args.limit, closure=args.closure)
+        analysis_to_dict(analysis, lp_solver=args.lp_solver, limit=args.limit, closure=args.closure)
         if args.json
         else None
     )
@@ -191,7 +208,7 @@ def _analyze(args: argparse.Namespace) -> int:
             f"{100 * region.fill_fraction:.2f}%",
         )
         if args.closure:
-            closure_volume = region.force_closure_volume
+            closure_volume = candidate.force_closure_volume
             row += (f"yes, volume {closure_volume:.6g}" if closure_volume > 0 else "no",)
         rows.append(row)
     headers = ["edges", "J", "volume", "box volume", "fill"] + (["force closure"] if args.closure else [])
@@ -220,6 +237,8 @@ def _json_to_stdout(data: object) -> int:
 def _plan(args: argparse.Namespace) -> int:
     from .placement import optimal_placement
 
+    resolve_qp_solver(args.qp_solver)
+    resolve_lp_solver(args.lp_solver)
     polygon, mu = _load(args.file, args.mu)
     if len(args.wrench) != 3:
         raise InvalidInput(f"--wrench needs three numbers fx,fy,tau, got {len(args.wrench)}")
@@ -230,7 +249,12 @@ def _plan(args: argparse.Namespace) -> int:
     for candidate in analysis.candidates:
         try:
             best = optimal_placement(
-                polygon, candidate, wrench=args.wrench, objective=args.objective, min_normal=args.min_normal
+                candidate,
+                wrench=args.wrench,
+                objective=args.objective,
+                min_normal=args.min_normal,
+                qp_solver=args.qp_solver,
+                lp_solver=args.lp_solver,
             )
         except NotGraspable:
             continue
@@ -240,7 +264,7 @@ def _plan(args: argparse.Namespace) -> int:
     results = []
     for candidate, best in plans[: args.top]:
         try:
-            box = candidate.independent_regions(closure=args.closure)
+            box = candidate.independent_box(closure=args.closure)
         except NotGraspable:
             box = None
         results.append((candidate, best, box))
@@ -276,8 +300,10 @@ def _plan(args: argparse.Namespace) -> int:
     print(f"{found}; best {len(results)} by {args.objective}:")
     rows = []
     for candidate, best, box in results:
-        # Rounded to 1e-5 of the object's size: a corner 2e-8 from an edge's end prints as 0.
-        shown = "-" if box is None else np.round(np.vstack([box.lower, box.upper]) / polygon.size, 5) * polygon.size
+        # Rounded to DISPLAY_RTOL of the object's size: a corner 2e-8 from an edge's end prints as 0.
+        digits = round(-math.log10(DISPLAY_RTOL))
+        corners = np.vstack([box.lower, box.upper]) if box is not None else None
+        shown = "-" if corners is None else np.round(corners / polygon.size, digits) * polygon.size
         interval = shown if isinstance(shown, str) else " ".join(f"[{a:.3g}, {b:.3g}]" for a, b in shown.T)
         gap = f" (+-{best.certified_gap:.2g})" if best.certified_gap else ""
         rows.append(
@@ -308,6 +334,9 @@ def _write_plot(path: str, draw: Callable[[Any], Any]) -> None:
 
 
 def _check(args: argparse.Namespace) -> int:
+    _deprecated_solver(args, "qp_solver")
+    resolve_qp_solver(args.qp_solver)
+    resolve_lp_solver(args.lp_solver)
     polygon, mu = _load(args.file, args.mu)
     edges, placement = tuple(args.edges), np.array(args.at, dtype=float)
     if len(args.wrench) != 3:
@@ -334,7 +363,14 @@ def _check(args: argparse.Namespace) -> int:
     wrench = ", ".join(f"{v:g}" for v in args.wrench)
     try:
         forces = min_norm_forces(
-            polygon, edges, placement, mu, wrench=args.wrench, min_normal=args.min_normal, solver=args.solver
+            polygon,
+            edges,
+            placement,
+            mu,
+            wrench=args.wrench,
+            min_normal=args.min_normal,
+            qp_solver=args.qp_solver,
+            lp_solver=args.lp_solver,
         )
     except NotGraspable:
         print(f"minimum-norm forces: none satisfy normal force >= {args.min_normal:g} with wrench ({wrench})")
@@ -412,7 +448,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         if args.command is None:
-            raise _UsageError("choose a command: analyze, check or demo (see graspregion --help)")
+            raise _UsageError("choose a command: analyze, plan, check or demo (see graspregion --help)")
         return int(args.run(args))
     except (_UsageError, InvalidInput) as exn:
         return _fail(str(exn), 2)

@@ -13,10 +13,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._table import fixed_point, format_matrix, format_table
+from .analysis import analyze
 from .forces import force_cone, min_norm_forces
 from .paper import PAPER_MU, paper_polygon
-from .region import analyze
-from .screening import equilibrium_margin, friction_matrix
+from .screening import equilibrium_margin
 
 __all__ = ["PAPER_FIGURES", "paper_demo", "write_paper_figures"]
 
@@ -67,7 +67,7 @@ def paper_demo() -> str:
         say(f"Candidates for {fingers} fingers (Section 6.1, eq. 4):")
         rows = []
         for candidate in analysis.candidates:
-            margin = equilibrium_margin(friction_matrix(polygon, candidate.edges, mu))
+            margin = equilibrium_margin(candidate.contacts.friction_matrix)
             rows.append(
                 (
                     candidate.edges,
@@ -99,8 +99,8 @@ def paper_demo() -> str:
     for candidate, equations in ((two, "33-34"), (three, "36-39")):
         region = candidate.region
         say(f"  edges {candidate.edges} (paper {_paper_edges(candidate.edges)}, eq. {equations}):")
-        for j in range(region.A.shape[1]):
-            say(f"    p{j + 1}: {_hyperplane_text(region.A[:, j], region.b[j], candidate.edges)}")
+        for j in range(region.moment_A.shape[1]):
+            say(f"    p{j + 1}: {_hyperplane_text(region.moment_A[:, j], region.moment_b[j], candidate.edges)}")
     say("  The paper's eq. 39 (1.192 l1 + 1.491 l2 + 0.894 l4 = 9.091) is p4 scaled by 5/3, but its constant")
     say("  should be 5/3 x 5.456 = 9.093; that slip is why eq. 43 prints 6.098 and 2.099 for 6.1 and 2.1.")
     say("")
@@ -203,7 +203,7 @@ def write_paper_figures(directory: str | Path) -> list[Path]:
             "Fig. 5: graspable positions of 2 fingers on edges 1, 3 (paper 2-4)",
         ),
         single(
-            lambda ax: plot.plot_on_object(polygon, two, ax),
+            lambda ax: plot.plot_on_object(two, ax),
             PAPER_FIGURES[2],
             "Fig. 6: graspable stretches on edges 1, 3 (paper 2-4), with pairs",
         ),

@@ -11,15 +11,16 @@ import io
 import json
 import math
 import os
-import tempfile
+import secrets
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ._deprecation import renamed_keywords
+from .analysis import Analysis
 from .exceptions import InvalidInput
-from .region import Analysis
 
 __all__ = [
     "Problem",
@@ -136,14 +137,15 @@ def _array(values: np.ndarray) -> Any:
     return np.asarray(values, dtype=float).tolist()
 
 
+@renamed_keywords(solver="lp_solver")
 def analysis_to_dict(
-    analysis: Analysis, *, solver: str | None = None, limit: int | None = None, closure: bool = False
+    analysis: Analysis, *, lp_solver: str | None = None, limit: int | None = None, closure: bool = False
 ) -> dict[str, Any]:
     """The result of an analysis, as JSON-ready data.
 
     Each listed candidate's span vectors, hyperplanes, volume and pieces (with vertices) are
     included, which builds its region; with ``closure``, also ``force_closure_volume``
-    (:attr:`Region.force_closure_volume`). ``limit`` lists only the first that many candidates and
+    (:attr:`Candidate.force_closure_volume`). ``limit`` lists only the first that many candidates and
     rejected combinations; ``candidate_count``, ``rejected_count`` and ``truncated`` say so.
     """
     polygon = analysis.polygon
@@ -155,12 +157,12 @@ def analysis_to_dict(
             {
                 "edges": list(candidate.edges),
                 "span_vectors": _array(candidate.span_vectors),
-                "hyperplanes": {"A": _array(region.A), "b": _array(region.b)},
+                "hyperplanes": {"A": _array(region.moment_A), "b": _array(region.moment_b)},
                 "lengths": _array(region.lengths),
                 "volume": region.volume,
                 "box_volume": region.box_volume,
                 "fill_fraction": region.fill_fraction,
-                **({"force_closure_volume": region.force_closure_volume} if closure else {}),
+                **({"force_closure_volume": candidate.force_closure_volume} if closure else {}),
                 "pieces": [
                     {
                         "label": piece.label,
@@ -168,8 +170,8 @@ def analysis_to_dict(
                         "r": piece.r,
                         "side": piece.side,
                         "dimension": piece.dim,
-                        "A": _array(piece.A),
-                        "b": _array(piece.b),
+                        "A": _array(piece.A_ub),
+                        "b": _array(piece.b_ub),
                         "vertices": _array(piece.vertices),
                     }
                     for piece in region.pieces
@@ -181,7 +183,7 @@ def analysis_to_dict(
             "vertices": _array(polygon.vertices),
             "mu": analysis.mu,
             "fingers": analysis.fingers,
-            "solver": solver,
+            "solver": lp_solver,
         },
         "polygon": {
             "orientation": "counterclockwise" if polygon.is_counterclockwise else "clockwise",
@@ -240,19 +242,25 @@ def write_atomically(path: str | os.PathLike[str], content: bytes) -> None:
     """Write ``content`` to a temporary file beside ``path``, then rename it over ``path``."""
     target = Path(path)
     directory = check_writable(target)
-    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    handle, temporary = _new_temporary(directory, target.name)
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(content)
-        # mkstemp makes the file private (0600); give it the permissions a plain open() would.
-        os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _new_temporary(directory: Path, name: str) -> tuple[int, Path]:
+    """A new file beside the target, created with mode 0666 so that the process umask applies.
+
+    (The process-wide umask is never read by changing it: that would race with other threads.)
+    """
+    for _ in range(100):
+        candidate = directory / f".{name}.{secrets.token_hex(6)}.tmp"
+        try:
+            return os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), candidate
+        except FileExistsError:
+            continue
+    raise InvalidInput(f"cannot create a temporary file in {directory}")  # pragma: no cover

@@ -1,9 +1,20 @@
 """Convex polytopes in finger-position space, from inequalities (paper eq. 22-23).
 
-A :class:`Polytope` is built from ``A x <= b`` by LP calls: one Chebyshev-centre LP decides
-emptiness and gives an interior point, and one LP per inequality decides whether it is redundant.
-Its vertices are then computed exactly: each vertex is the solution of ``n`` linearly independent
-active inequalities, and every such solution that satisfies all inequalities is a vertex.
+Half-spaces are written ``A_ub x <= b_ub``, one row per half-space (the convention of
+``scipy.optimize.linprog``). A :class:`Polytope` is reduced from them in one of two ways (the
+``reduction=`` keyword):
+
+``"enumerate"`` (exact, no LP)
+    Every vertex is the solution of ``n`` linearly independent inequalities that satisfies all of
+    them, so the vertices are the feasible solutions of every nonsingular ``n``-subset; the
+    polytope is empty when there are none; an inequality is irredundant when its active vertices
+    span a facet.
+``"lp"`` (the paper's LP method)
+    One Chebyshev-centre LP decides emptiness and gives an interior point, one LP per inequality
+    decides whether it is redundant, and the vertices are again the feasible solutions of ``n``
+    active inequalities.
+
+:func:`compute_polytope_vertices` is the plain "half-spaces to vertices" function.
 """
 
 from __future__ import annotations
@@ -16,42 +27,88 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._combinations import all_combinations
+from ._deprecation import renamed_keywords, warn_deprecated
 from .exceptions import InvalidInput
 from .solvers import solve_lp
-from .tolerances import LENGTH_RTOL, LP_RTOL, SAME_DIRECTION_ATOL, SINGULAR_RTOL, ZERO_ROW_RTOL
+from .tolerances import (
+    IMPLICIT_RTOL,
+    LENGTH_RTOL,
+    LP_RTOL,
+    SAME_DIRECTION_ATOL,
+    SINGULAR_RTOL,
+    VERTEX_RTOL,
+    ZERO_ROW_RTOL,
+)
 
-__all__ = ["ENUMERATION_LIMIT", "POLYTOPE_METHODS", "Polytope", "polytope_from_halfspaces"]
+__all__ = [
+    "ENUMERATION_LIMIT",
+    "REDUCTIONS",
+    "Polytope",
+    "compute_polytope_vertices",
+    "polytope_from_halfspaces",
+]
 
 
 @dataclass(frozen=True, eq=False)
 class Polytope:
-    """A non-empty bounded convex polytope ``{x : A x <= b}``.
+    """A non-empty bounded convex polytope ``{x : A_ub x <= b_ub}``.
 
     Attributes
     ----------
-    A, b
-        Irredundant inequalities, each row of ``A`` of unit length (so ``b - A x`` is the
-        distance to each facet's hyperplane). An implicit equality appears as a pair of opposite
-        rows.
+    A_ub, b_ub
+        The *reduced* H-representation: irredundant inequalities, each row of ``A_ub`` of unit
+        length (so ``b_ub - A_ub x`` is the distance to each facet's hyperplane). An implicit
+        equality appears as a pair of opposite rows. A row is dropped when it is redundant to
+        within the tolerances, so near a corner these rows alone may accept points up to about
+        ``LP_RTOL * scale`` outside the defining ones: test membership with :meth:`contains`,
+        or use :attr:`defining_A_ub` and :attr:`defining_b_ub`.
     vertices
         ``(k, n)`` vertices.
     interior_point
         A point of the relative interior: the Chebyshev centre when the polytope is
-        full-dimensional, else the mean of the vertices.
-    tol
-        Absolute tolerance (length units) used for membership and vertex tests.
+        full-dimensional (LP reduction), else the mean of the vertices.
+    scale
+        The length scale of the tolerances: membership within ``LENGTH_RTOL * scale``, vertex
+        tests within ``VERTEX_RTOL * scale``.
+    defining_A_ub, defining_b_ub
+        Every inequality the polytope was built from (unit rows, zero rows and exact duplicates
+        dropped): the full H-representation, box rows included.
     """
 
-    A: NDArray[np.float64]
-    b: NDArray[np.float64]
+    A_ub: NDArray[np.float64]
+    b_ub: NDArray[np.float64]
     vertices: NDArray[np.float64]
     interior_point: NDArray[np.float64]
-    tol: float = field(repr=False)
+    scale: float = field(repr=False)
+    defining_A_ub: NDArray[np.float64] = field(repr=False)
+    defining_b_ub: NDArray[np.float64] = field(repr=False)
+
+    @property
+    def tol(self) -> float:
+        """Absolute membership tolerance, ``LENGTH_RTOL * scale`` (length units)."""
+        return LENGTH_RTOL * self.scale
+
+    @property
+    def A(self) -> NDArray[np.float64]:
+        """Deprecated: :attr:`A_ub`."""
+        warn_deprecated("Polytope.A is deprecated; use Polytope.A_ub (rows are half-spaces A_ub x <= b_ub)")
+        return self.A_ub
+
+    @property
+    def b(self) -> NDArray[np.float64]:
+        """Deprecated: :attr:`b_ub`."""
+        warn_deprecated("Polytope.b is deprecated; use Polytope.b_ub (rows are half-spaces A_ub x <= b_ub)")
+        return self.b_ub
+
+    @property
+    def ambient_dimension(self) -> int:
+        """``n``, the dimension of the space the polytope lives in."""
+        return int(self.vertices.shape[1])
 
     @cached_property
     def dim(self) -> int:
         """Affine dimension (``n`` when full-dimensional, 0 for a single point)."""
-        return _affine_dimension(self.vertices, self.tol)
+        return _affine_dimension(self.vertices, VERTEX_RTOL * self.scale)
 
     @cached_property
     def volume(self) -> float:
@@ -59,66 +116,147 @@ class Polytope:
         return _hull_volume(self.vertices, self.dim)
 
     def contains(self, points: ArrayLike) -> bool | NDArray[np.bool_]:
-        """Whether ``A x <= b`` holds within :attr:`tol`, for an ``(n,)`` point or ``(m, n)`` array."""
+        """Whether every defining inequality holds within :attr:`tol`, for an ``(n,)`` point or ``(m, n)`` array."""
         x = np.asarray(points, dtype=float)
-        inside = np.all(x @ self.A.T <= self.b + self.tol, axis=-1)
+        inside = np.all(x @ self.defining_A_ub.T <= self.defining_b_ub + self.tol, axis=-1)
         return bool(inside) if x.ndim == 1 else inside
 
+    def facet_vertices(self) -> list[NDArray[np.float64]]:
+        """The vertices on each facet (each row of :attr:`A_ub`, in order), for a full-dimensional polytope.
 
+        In 3-D each facet's vertices come in order around it (ready to draw as a polygon); in 2-D
+        a facet is an edge and its two vertices come in order along it.
+        """
+        if self.dim != self.ambient_dimension:
+            raise InvalidInput(f"facets are defined for a full-dimensional polytope; this one has dimension {self.dim}")
+        tol = VERTEX_RTOL * self.scale
+        faces = []
+        for a, c in zip(self.A_ub, self.b_ub, strict=True):
+            on = self.vertices[np.abs(self.vertices @ a - c) <= tol]
+            faces.append(_cyclic_order(on) if len(on) > 2 else on)
+        return faces
+
+    def outline(self) -> NDArray[np.float64]:
+        """The vertices of a 2-dimensional polytope (in any ambient dimension) in order around it.
+
+        In the plane the order is counter-clockwise.
+        """
+        if self.dim != 2:
+            raise InvalidInput(f"an outline is defined for a 2-dimensional polytope; this one has dimension {self.dim}")
+        ordered = _cyclic_order(self.vertices)
+        if self.ambient_dimension == 2 and _signed_area(ordered) < 0:
+            ordered = ordered[::-1]
+        return ordered
+
+
+def _cyclic_order(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Points of a convex polygon lying in a plane (of any ambient space), in order around it."""
+    centred = points - points.mean(axis=0)
+    basis = np.linalg.svd(centred, full_matrices=False)[2][:2]
+    planar = centred @ basis.T
+    return points[np.argsort(np.arctan2(planar[:, 1], planar[:, 0]))]
+
+
+def _signed_area(ring: NDArray[np.float64]) -> float:
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def compute_polytope_vertices(A_ub: ArrayLike, b_ub: ArrayLike) -> NDArray[np.float64]:
+    """The vertices of the bounded polytope ``{x : A_ub x <= b_ub}``, exactly, without an LP.
+
+    Every nonsingular ``n``-subset of the inequalities is solved, and the solutions that satisfy
+    every inequality (within ``VERTEX_RTOL`` of the polytope's extent, measured as the largest
+    ``|b_ub|`` of the unit rows) are the vertices, duplicates merged.
+
+    Parameters
+    ----------
+    A_ub, b_ub
+        ``(m, n)`` and ``(m,)``; the set must be bounded.
+
+    Returns
+    -------
+    ``(k, n)`` vertices in lexicographic order, ``(0, n)`` when the set is empty.
+    """
+    A = np.atleast_2d(np.asarray(A_ub, dtype=float))
+    b = np.asarray(b_ub, dtype=float).reshape(-1)
+    if A.ndim != 2 or len(A) != len(b) or not np.isfinite(A).all() or not np.isfinite(b).all():
+        raise InvalidInput(f"A_ub and b_ub must be finite (m, n) and (m,) arrays, got shapes {A.shape} and {b.shape}")
+    scale = _data_scale(A, b)
+    rows = _unit_rows(A, b, LENGTH_RTOL * scale)
+    if rows is None:
+        return np.zeros((0, A.shape[1]))
+    unit_A, unit_b = rows
+    if math.comb(len(unit_b), unit_A.shape[1]) > ENUMERATION_LIMIT * 50:
+        raise InvalidInput(f"{len(unit_b)} inequalities in {unit_A.shape[1]} dimensions are too many to enumerate")
+    return _vertices(unit_A, unit_b, unit_A, unit_b, VERTEX_RTOL * scale)
+
+
+def _data_scale(A: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """A length scale for tolerances from the data alone: the largest distance of a facet's plane from 0."""
+    norms = np.linalg.norm(A, axis=1)
+    usable = norms > 0
+    if not usable.any():
+        return 1.0
+    extent = float(np.max(np.abs(b[usable]) / norms[usable]))
+    return extent if extent > 0 else 1.0
+
+
+@renamed_keywords(method="reduction", solver="lp_solver")
 def polytope_from_halfspaces(
-    A: ArrayLike,
-    b: ArrayLike,
+    A_ub: ArrayLike,
+    b_ub: ArrayLike,
     *,
-    scale: float,
-    solver: str | None = None,
-    method: str = "lp",
+    scale: float | None = None,
+    lp_solver: str | None = None,
+    reduction: str = "lp",
 ) -> Polytope | None:
-    """Reduce ``{x : A x <= b}`` to irredundant form and compute its vertices.
+    """Reduce ``{x : A_ub x <= b_ub}`` to irredundant form and compute its vertices.
 
     The set must be bounded (graspregion always includes the edge box ``0 <= l <= L``).
 
     Parameters
     ----------
-    A, b
+    A_ub, b_ub
         ``(m, n)`` and ``(m,)`` inequalities.
     scale
-        The problem's length scale; tolerances are ``LENGTH_RTOL * scale`` for vertices and
-        membership, ``LP_RTOL * scale`` for decisions read off LP optima.
-    solver
-        cvxpy LP solver name for the ``"lp"`` method; default ``"clarabel"``.
-    method
-        ``"lp"`` (the reference): a Chebyshev-centre LP decides emptiness and gives an interior
-        point, one LP per inequality decides redundancy, and the vertices are the feasible
-        solutions of ``n`` active inequalities (of all of them when there are at most
-        ``ENUMERATION_LIMIT`` subsets, else of the irredundant ones).
-        ``"enumerate"`` (exact, no LP): the vertices are the feasible solutions of every
-        nonsingular ``n``-subset of the inequalities; the polytope is empty when there are none;
-        an inequality is irredundant when its active vertices span a facet (affine dimension
-        ``n - 1``); the interior point is the vertices' mean. A lower-dimensional polytope keeps
-        its implicit equalities (the rows active at every vertex; possibly more of them than a
-        minimal description needs) and its relative facets. It falls back to ``"lp"`` when there
-        are more than ``ENUMERATION_LIMIT`` subsets.
+        The problem's length scale; tolerances are ``LENGTH_RTOL * scale`` for membership,
+        ``VERTEX_RTOL * scale`` for vertices and ``LP_RTOL * scale`` for decisions read off LP
+        optima. Default: the largest distance of a facet's plane from the origin.
+    lp_solver
+        cvxpy LP solver name for the ``"lp"`` reduction; default ``"clarabel"``.
+    reduction
+        ``"lp"`` (default, the reference) or ``"enumerate"``; see the module docstring. With
+        ``"lp"`` the vertices come from every ``n``-subset of the rows when there are at most
+        :data:`ENUMERATION_LIMIT` subsets (else from the irredundant ones), which keeps them exact
+        where an LP decision within tolerance dropped a row that still meets the polytope (small
+        mu). ``"enumerate"`` keeps, for a lower-dimensional polytope, its implicit equalities (the
+        rows active at every vertex; possibly more than a minimal description needs) and its
+        relative facets, and falls back to ``"lp"`` beyond :data:`ENUMERATION_LIMIT` subsets or
+        where tolerances would decide which rows are facets.
 
     Returns
     -------
     The polytope, or None when it is empty.
     """
-    if method not in POLYTOPE_METHODS:
-        raise InvalidInput(f"method must be one of {', '.join(POLYTOPE_METHODS)}; got {method!r}")
-    tol = LENGTH_RTOL * scale
-    rows = _unit_rows(np.asarray(A, dtype=float), np.asarray(b, dtype=float), tol)
+    if reduction not in REDUCTIONS:
+        raise InvalidInput(f"reduction must be one of {', '.join(REDUCTIONS)}; got {reduction!r}")
+    A = np.asarray(A_ub, dtype=float)
+    b = np.asarray(b_ub, dtype=float)
+    size = _data_scale(A, b) if scale is None else float(scale)
+    rows = _unit_rows(A, b, LENGTH_RTOL * size)
     if rows is None:
         return None
-    unit_A, unit_b = rows
-    if method == "enumerate":
-        result = _by_enumeration(unit_A, unit_b, tol)
+    unit_A, unit_b = _distinct_rows(*rows)
+    if reduction == "enumerate":
+        result = _by_enumeration(unit_A, unit_b, size)
         if result is not _UNDECIDED:
             return result  # type: ignore[return-value]
-    return _by_lp(unit_A, unit_b, scale, solver)
+    return _by_lp(unit_A, unit_b, size, lp_solver)
 
 
-POLYTOPE_METHODS = ("lp", "enumerate")
-#: Largest number of ``n``-subsets of inequalities the ``"enumerate"`` method will solve.
+REDUCTIONS = ("lp", "enumerate")
+#: Largest number of ``n``-subsets of inequalities the ``"enumerate"`` reduction will solve.
 ENUMERATION_LIMIT = 20_000
 _UNDECIDED = object()
 
@@ -139,7 +277,6 @@ def _by_lp(
     unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], scale: float, solver: str | None
 ) -> Polytope | None:
     n = unit_A.shape[1]
-    tol = LENGTH_RTOL * scale
     lp_tol = LP_RTOL * scale
     # The LPs are solved in units of ``scale``, so that their data are of order 1 whatever the
     # object's size and the backends' absolute tolerances mean the same thing at every scale.
@@ -176,14 +313,14 @@ def _by_lp(
     # Vertices from every row when that is affordable: then they are exact even where an LP
     # decision within tolerance dropped a row that still meets the polytope (small mu).
     source = np.ones(len(unit_b), dtype=bool) if math.comb(len(unit_b), n) <= ENUMERATION_LIMIT else irredundant
-    vertices = _vertices(unit_A[source], unit_b[source], unit_A, unit_b, tol)
+    vertices = _vertices(unit_A[source], unit_b[source], unit_A, unit_b, VERTEX_RTOL * scale)
     if not len(vertices):
         return None
     interior = cheb.x[:n] * scale if radius > lp_tol else vertices.mean(axis=0)
-    return _polytope(unit_A[irredundant], unit_b[irredundant], vertices, interior, tol)
+    return _polytope(unit_A[irredundant], unit_b[irredundant], vertices, interior, scale, unit_A, unit_b)
 
 
-def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], tol: float) -> object:
+def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], scale: float) -> object:
     """The polytope, None when empty, or ``_UNDECIDED`` when there are too many subsets.
 
     Rows never active at a vertex are redundant. For a ``k``-dimensional polytope, the rows
@@ -192,32 +329,32 @@ def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], to
     the hull) are needed.
     """
     n = unit_A.shape[1]
-    unit_A, unit_b = _distinct_rows(unit_A, unit_b, tol)
     if math.comb(len(unit_b), n) > ENUMERATION_LIMIT:
         return _UNDECIDED
-    vertices = _vertices(unit_A, unit_b, unit_A, unit_b, tol)
+    vertex_tol = VERTEX_RTOL * scale
+    vertices = _vertices(unit_A, unit_b, unit_A, unit_b, vertex_tol)
     if not len(vertices):
         return None
-    dim = _affine_dimension(vertices, tol)
+    dim = _affine_dimension(vertices, vertex_tol)
     slack = np.abs(unit_b[None, :] - vertices @ unit_A.T)  # (vertices, rows)
-    active = slack <= 10 * tol
-    # Vertices lie within 10 tol of the affine hull, so an implicit equality can be up to twice
-    # that from tight at some of them.
-    implicit = (slack <= 30 * tol).all(axis=0) if dim < n else np.zeros(len(unit_b), dtype=bool)
+    active = slack <= vertex_tol
+    # Vertices lie within VERTEX_RTOL of the affine hull, so an implicit equality can be up to
+    # twice that from tight at some of them (IMPLICIT_RTOL).
+    implicit = (slack <= IMPLICIT_RTOL * scale).all(axis=0) if dim < n else np.zeros(len(unit_b), dtype=bool)
     facets = np.array(
         [
-            active[:, i].any() and not implicit[i] and _affine_dimension(vertices[active[:, i]], tol) == dim - 1
+            active[:, i].any() and not implicit[i] and _affine_dimension(vertices[active[:, i]], vertex_tol) == dim - 1
             for i in range(len(unit_b))
         ],
         dtype=bool,
     )
     kept = implicit | facets
     # The kept rows must cut out the same polytope: the same vertices. Near-degenerate slivers,
-    # where tolerances decide, go to the LP method instead.
-    again = _vertices(unit_A[kept], unit_b[kept], unit_A[kept], unit_b[kept], tol)
-    if not _same_points(again, vertices, 10 * tol):
+    # where tolerances decide, go to the LP reduction instead.
+    again = _vertices(unit_A[kept], unit_b[kept], unit_A[kept], unit_b[kept], vertex_tol)
+    if not _same_points(again, vertices, vertex_tol):
         return _UNDECIDED
-    return _polytope(unit_A[kept], unit_b[kept], vertices, vertices.mean(axis=0), tol)
+    return _polytope(unit_A[kept], unit_b[kept], vertices, vertices.mean(axis=0), scale, unit_A, unit_b)
 
 
 def _same_points(first: NDArray[np.float64], second: NDArray[np.float64], tol: float) -> bool:
@@ -230,9 +367,9 @@ def _same_points(first: NDArray[np.float64], second: NDArray[np.float64], tol: f
 
 
 def _distinct_rows(
-    unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], tol: float
+    unit_A: NDArray[np.float64], unit_b: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Drop rows that repeat an earlier row's half-space, keeping the tighter of a pair."""
+    """Drop rows that repeat an earlier row's direction, keeping the tighter of a pair, in the original order."""
     keep: list[int] = []
     for i in np.argsort(unit_b, kind="stable"):
         if not any(np.max(np.abs(unit_A[i] - unit_A[k])) <= SAME_DIRECTION_ATOL for k in keep):
@@ -242,14 +379,22 @@ def _distinct_rows(
 
 
 def _polytope(
-    A: NDArray[np.float64], b: NDArray[np.float64], vertices: NDArray[np.float64], interior: ArrayLike, tol: float
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    vertices: NDArray[np.float64],
+    interior: ArrayLike,
+    scale: float,
+    defining_A: NDArray[np.float64],
+    defining_b: NDArray[np.float64],
 ) -> Polytope:
     return Polytope(
-        A=_readonly(A),
-        b=_readonly(b),
+        A_ub=_readonly(A),
+        b_ub=_readonly(b),
         vertices=_readonly(vertices),
         interior_point=_readonly(np.asarray(interior, dtype=float)),
-        tol=tol,
+        scale=scale,
+        defining_A_ub=_readonly(defining_A),
+        defining_b_ub=_readonly(defining_b),
     )
 
 
@@ -260,7 +405,10 @@ def _vertices(
     b_all: NDArray[np.float64],
     tol: float,
 ) -> NDArray[np.float64]:
-    """Solutions of every nonsingular ``n``-subset of ``A x = b`` that satisfy all of ``A_all x <= b_all``."""
+    """Solutions of every nonsingular ``n``-subset of ``A x = b`` that satisfy ``A_all x <= b_all + tol``.
+
+    Solutions closer than ``tol`` are merged.
+    """
     m, n = A.shape
     if m < n:
         return np.zeros((0, n))
@@ -271,13 +419,15 @@ def _vertices(
     singular = np.linalg.svd(systems, compute_uv=False)
     regular = singular[:, -1] > SINGULAR_RTOL * singular[:, 0]
     points = np.asarray(np.linalg.solve(systems[regular], rhs[regular][..., None])[..., 0], dtype=np.float64)
-    feasible = np.all(points @ A_all.T <= b_all + 10 * tol, axis=1)
-    return _unique_points(points[feasible], 10 * tol)
+    feasible = np.all(points @ A_all.T <= b_all + tol, axis=1)
+    return _unique_points(points[feasible], tol)
 
 
 @cache
 def _subsets(m: int, n: int) -> NDArray[np.intp]:
-    return all_combinations(0, m, n)
+    subsets = all_combinations(0, m, n)
+    subsets.setflags(write=False)  # shared by every caller, on every thread
+    return subsets
 
 
 def _unique_points(points: NDArray[np.float64], tol: float) -> NDArray[np.float64]:
@@ -290,9 +440,9 @@ def _unique_points(points: NDArray[np.float64], tol: float) -> NDArray[np.float6
 
 
 def _affine_dimension(vertices: NDArray[np.float64], tol: float) -> int:
-    """Dimension of the points' affine hull, to within ``10 tol``: -1 for no points, 0 for one.
+    """Dimension of the points' affine hull, to within ``tol``: -1 for no points, 0 for one.
 
-    The smallest ``k`` such that every point lies within ``10 tol`` of the best-fitting
+    The smallest ``k`` such that every point lies within ``tol`` of the best-fitting
     ``k``-dimensional affine subspace (the span of the leading singular directions).
     """
     if len(vertices) <= 1:
@@ -301,7 +451,7 @@ def _affine_dimension(vertices: NDArray[np.float64], tol: float) -> int:
     directions = np.linalg.svd(centred, full_matrices=False)[2]
     for k in range(len(directions) + 1):
         residual = centred - (centred @ directions[:k].T) @ directions[:k]
-        if np.max(np.abs(residual)) <= 10 * tol:
+        if np.max(np.abs(residual)) <= tol:
             return k
     return vertices.shape[1]
 
@@ -317,7 +467,14 @@ def _hull_volume(vertices: NDArray[np.float64], dim: int) -> float:
     return float(ConvexHull(vertices).volume)
 
 
-def _readonly(array: NDArray[np.float64]) -> NDArray[np.float64]:
-    array = np.array(array, dtype=float)
-    array.setflags(write=False)
-    return array
+def _readonly(array: ArrayLike) -> NDArray[np.float64]:
+    result = np.array(array, dtype=float)
+    result.setflags(write=False)
+    return result
+
+
+def __getattr__(name: str) -> object:
+    if name == "POLYTOPE_METHODS":
+        warn_deprecated("graspregion.polytope.POLYTOPE_METHODS is deprecated; use graspregion.polytope.REDUCTIONS")
+        return REDUCTIONS
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
