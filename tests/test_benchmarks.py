@@ -54,3 +54,19 @@ def test_grid_box_baseline_finds_a_planted_box():
     cube = np.ones((4, 4, 4), dtype=bool)
     cube[3, 3, 3] = False
     assert grid_box_volume(cube, [np.arange(4.0)] * 3) == pytest.approx(3 * 3 * 2)
+
+
+def test_the_scanning_benchmarks_nonconvex_heptagon_is_nonconvex():
+    """Its area is below its convex hull's (computed here, independently, by the shoelace formula)."""
+    from scipy.spatial import ConvexHull
+
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.scanning import CASES, star
+
+    vertices = star().vertices
+    x, y = vertices[:, 0], vertices[:, 1]
+    area = 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+    hull = ConvexHull(vertices).volume
+    assert len(vertices) == 7
+    assert area < hull - 1.0  # 34.741 against 37.074
+    assert any(case.startswith("nonconvex heptagon") and shape is star for case, shape, *_ in CASES)

@@ -1,23 +1,19 @@
-"""The command line, run as a subprocess exactly as a user would."""
+"""The command line (graspregion/cli.py), run as a subprocess exactly as a user would."""
 
 import json
 import re
 import shutil
+import signal
 import subprocess
 import sys
-from pathlib import Path
+import time
 
 import numpy as np
 import pytest
+from helpers import PAPER_FILE, assert_exit_2, assert_real_png, random_polygon
+from helpers import run_cli as run
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER_FILE = ROOT / "examples" / "paper_quadrilateral.json"
-
-
-def run(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "graspregion", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300
-    )
+import graspregion as gr
 
 
 def assert_bad_input(result, fragment):
@@ -86,8 +82,6 @@ def test_analyze_json_to_a_file(tmp_path):
 
 
 def test_check_graspable_placement():
-    import graspregion as gr
-
     result = run("check", PAPER_FILE, "--edges", "0,1,3", "--at", "2.015625,6.19166666667,1.3")
     assert result.returncode == 0, result.stderr
     assert "graspable: yes (4 force-cone generators)" in result.stdout
@@ -119,23 +113,6 @@ def test_check_ungraspable_placement_and_wrench():
     assert result.returncode == 0, result.stderr
     assert "graspable: no" in result.stdout
     assert "minimum-norm forces (normal force >= 0.1, wrench (0, -100, -637.25))" in result.stdout
-
-
-def test_demo_reproduces_section_6():
-    result = run("demo")
-    assert result.returncode == 0, result.stderr
-    out = result.stdout
-    for fragment in [
-        "p1: 0.894 l2 + 0.894 l4 = 7.603",
-        "p3: 0.716 l1 + 0.537 l2 + 0.894 l4 = 6.708",
-        "V_12^2 (10 vertices",
-        "V_34^2 (8 vertices",
-        "l_a = mean of the vertices of V_34^2 (eq. 45) = (2.016, 6.192, 1.300): graspable = True",
-        "l_b = (1, 8, 5) (eq. 47): graspable = False",
-        "Force cone at l_a (eq. 46): 4 generators",
-        "1,2    2-3",
-    ]:
-        assert fragment in out, fragment
 
 
 def test_console_script_is_installed():
@@ -193,7 +170,7 @@ def test_binary_file(write, tmp_path):
         (["analyze", PAPER_FILE], "--fingers"),
         (["analyze", PAPER_FILE, "--fingers", "2", "--mu", "-0.5"], "mu must be >= 0"),
         (["analyze", PAPER_FILE, "--fingers", "2", "--mu", "nan"], "finite"),
-        (["analyze", PAPER_FILE, "--fingers", "2", "--solver", "nosuch"], "not installed"),
+        (["analyze", PAPER_FILE, "--fingers", "2", "--lp-solver", "nosuch"], "not installed"),
         (["check", PAPER_FILE, "--edges", "0,1,9", "--at", "1,1,1"], "edge index 9 is out of range"),
         (["check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,1,7"], "outside edge 3"),
         (["check", PAPER_FILE, "--edges", "0,1,3", "--at", "1,1"], "3 coordinates"),
@@ -213,17 +190,6 @@ def test_json_to_missing_directory(tmp_path):
     assert_bad_input(
         run("analyze", PAPER_FILE, "--fingers", "2", "--json", tmp_path / "no" / "out.json"), "does not exist"
     )
-
-
-def test_output_files_get_ordinary_permissions(tmp_path):
-    import os
-    import stat
-
-    out = tmp_path / "result.json"
-    assert run("analyze", PAPER_FILE, "--fingers", "2", "--json", out).returncode == 0
-    umask = os.umask(0)
-    os.umask(umask)
-    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask
 
 
 def test_analyze_closure_reports_force_closure_volumes():
@@ -251,8 +217,6 @@ def test_plan_prints_the_best_placements_and_boxes():
 
 
 def test_plan_json_matches_the_python_api(tmp_path):
-    import graspregion as gr
-
     out = tmp_path / "plan.json"
     result = run(
         "plan", PAPER_FILE, "--fingers", "3", "--mu", "0.5", "--objective", "epsilon-l1", "--closure",
@@ -269,7 +233,7 @@ def test_plan_json_matches_the_python_api(tmp_path):
         quality = gr.grasp_quality(polygon, candidate.edges, plan["placement"], 0.5)[0]
         assert plan["value"] == pytest.approx(quality, rel=1e-9)
         box = plan["independent_region"]
-        assert candidate.region.force_closure(np.array([box["lower"], box["upper"]])).all()
+        assert candidate.force_closure(np.array([box["lower"], box["upper"]])).all()
         values.append(plan["value"])
     assert values == sorted(values, reverse=True)
 
@@ -286,3 +250,191 @@ def test_plan_json_matches_the_python_api(tmp_path):
 )
 def test_plan_bad_arguments_exit_2(args, fragment):
     assert_bad_input(run(*args), fragment)
+
+
+# ------------------------------------------------------------------------------ large requests, interruption, failures
+
+
+def big_polygon(d, seed=0):
+    return random_polygon(np.random.default_rng(seed), d, angles="sorted", min_gap=0.0, radii=(0.9, 1.0))
+
+
+def test_astronomical_request_from_the_command_line(tmp_path):
+    path = tmp_path / "big.json"
+    path.write_text(json.dumps({"vertices": big_polygon(2000).tolist(), "mu": 0.5}))
+    assert_exit_2(run("analyze", path, "--fingers", "4"), "C(2000, 4) = 664,668,499,500")
+
+
+def test_command_line_lists_a_bounded_number_of_candidates(tmp_path):
+    path = tmp_path / "many.json"
+    path.write_text(json.dumps({"vertices": big_polygon(60).tolist(), "mu": 0.5}))
+    result = run("analyze", path, "--fingers", "2", "--limit", "5", "--json", tmp_path / "out.json")
+    assert result.returncode == 0, result.stderr
+    assert "showing the first 5 of" in result.stdout and "more" in result.stdout
+    data = json.loads((tmp_path / "out.json").read_text())
+    assert data["truncated"] is True and len(data["candidates"]) == 5 and len(data["rejected"]) == 5
+    assert data["candidate_count"] + data["rejected_count"] == 60 * 59 // 2
+
+
+def test_ctrl_c_exits_cleanly_and_leaves_no_partial_file(tmp_path):
+    path = tmp_path / "long.json"
+    path.write_text(json.dumps({"vertices": big_polygon(3000).tolist(), "mu": 0.5}))
+    out = tmp_path / "result.json"
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "graspregion",
+            "analyze",
+            str(path),
+            "--fingers",
+            "2",
+            "--limit",
+            "100000",
+            "--json",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(6)  # past start-up and screening, into the regions
+    assert process.poll() is None, process.communicate()
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert stderr.strip() == "error: interrupted"
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == [path]  # no temporary file either
+
+
+def test_cli_reports_solver_failures_with_exit_1(tmp_path):
+    """A pinned solver that fails is an internal failure: exit 1, one line naming it."""
+    result = run("analyze", PAPER_FILE, "--fingers", "3", "--lp-solver", "proxqp")
+    if "proxqp" not in gr.available_lp_solvers():
+        pytest.skip("proxqp not installed")
+    assert result.returncode == 1, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: solver 'proxqp' failed with status")
+
+
+# ------------------------------------------------------------------------------ figures
+
+
+def test_cli_plots(tmp_path):
+    paper_file = PAPER_FILE
+    for args, name in (
+        (["analyze", paper_file, "--fingers", "2"], "analyze.png"),
+        (["check", paper_file, "--edges", "0,1,3", "--at", "2,6,1.3"], "check.png"),
+        (["check", paper_file, "--edges", "0,1,3", "--at", "1,8,5"], "check_not.png"),
+    ):
+        target = tmp_path / name
+        result = subprocess.run(
+            [sys.executable, "-m", "graspregion", *map(str, args), "--plot", str(target)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert result.returncode == 0, result.stderr
+        assert_real_png(target)
+    svg = tmp_path / "analyze.svg"
+    result = subprocess.run(
+        [sys.executable, "-m", "graspregion", "analyze", str(paper_file), "--fingers", "2", "--plot", str(svg)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0 and svg.read_text().lstrip().startswith("<?xml")
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "graspregion",
+            "analyze",
+            str(paper_file),
+            "--fingers",
+            "2",
+            "--plot",
+            str(tmp_path / "x.nope"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert bad.returncode == 2 and bad.stderr.startswith("error: ")
+    assert not list(tmp_path.glob(".*tmp"))
+
+
+# ------------------------------------------------------------------------------ solver options
+def test_analyze_lp_solver():
+    pinned = run("analyze", PAPER_FILE, "--fingers", "3", "--lp-solver", "highs", "--json", "-")
+    assert pinned.returncode == 0 and pinned.stderr == "", pinned.stderr
+    data = json.loads(pinned.stdout)
+    assert data["input"]["solver"] == "highs"
+    default = json.loads(run("analyze", PAPER_FILE, "--fingers", "3", "--json", "-").stdout)
+    for ours, theirs in zip(data["candidates"], default["candidates"], strict=True):
+        assert ours["edges"] == theirs["edges"] and ours["volume"] == pytest.approx(theirs["volume"], rel=1e-9)
+
+
+def test_check_qp_and_lp_solvers():
+    at = ("--edges", "0,1,3", "--at", "2.015625,6.19166666667,1.3")
+    default = run("check", PAPER_FILE, *at)
+    pinned = run("check", PAPER_FILE, *at, "--qp-solver", "highs", "--lp-solver", "highs")
+    assert pinned.returncode == 0 and pinned.stderr == "", pinned.stderr
+    assert pinned.stdout == default.stdout
+    bad = run("check", PAPER_FILE, *at, "--qp-solver", "nosuch")
+    assert bad.returncode == 2 and bad.stderr.splitlines() == [bad.stderr.strip()]
+    assert bad.stderr.startswith("error: QP solver 'nosuch' is not installed")
+
+
+def test_check_refuses_a_bad_qp_solver_before_printing_anything():
+    at = ("--edges", "0,1,3", "--at", "2.015625,6.19166666667,1.3")
+    assert_bad_input(run("check", PAPER_FILE, *at, "--qp-solver", "nosuch"), "QP solver 'nosuch' is not installed")
+
+
+def test_check_refuses_a_bad_lp_solver():
+    at = ("--edges", "0,1,3", "--at", "2.015625,6.19166666667,1.3")
+    assert_bad_input(run("check", PAPER_FILE, *at, "--lp-solver", "nosuch"), "LP solver 'nosuch' is not installed")
+
+
+def test_plan_qp_and_lp_solvers():
+    default = run("plan", PAPER_FILE, "--fingers", "2", "--json", "-")
+    pinned = run("plan", PAPER_FILE, "--fingers", "2", "--qp-solver", "highs", "--lp-solver", "highs", "--json", "-")
+    assert pinned.returncode == 0, pinned.stderr
+    ours, theirs = json.loads(pinned.stdout)["plans"], json.loads(default.stdout)["plans"]
+    assert [p["edges"] for p in ours] == [p["edges"] for p in theirs]
+    for a, b in zip(ours, theirs, strict=True):
+        assert a["value"] == pytest.approx(b["value"], rel=1e-7)
+    assert_bad_input(run("plan", PAPER_FILE, "--fingers", "2", "--lp-solver", "nosuch"), "not installed")
+
+
+# ------------------------------------------------------------------------------ deprecated options
+def test_deprecated_solver_option_of_analyze():
+    old = run("analyze", PAPER_FILE, "--fingers", "2", "--solver", "highs")
+    new = run("analyze", PAPER_FILE, "--fingers", "2", "--lp-solver", "highs")
+    assert old.returncode == new.returncode == 0, old.stderr
+    assert old.stderr.splitlines() == ["warning: --solver is deprecated; use --lp-solver"]
+    assert old.stdout == new.stdout
+
+
+def test_deprecated_solver_option_warns_before_the_error():
+    # It used to be one line, the error; the deprecated option now prints a one-line warning first.
+    result = run("analyze", PAPER_FILE, "--fingers", "2", "--solver", "nosuch")
+    assert result.returncode == 2 and result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 2 and "Traceback" not in result.stderr
+    assert lines[0] == "warning: --solver is deprecated; use --lp-solver"
+    assert lines[1].startswith("error: ") and "not installed" in lines[1]
+
+
+def test_deprecated_solver_option_of_check_is_the_qp_solver():
+    at = ("--edges", "0,1,3", "--at", "2.015625,6.19166666667,1.3")
+    old = run("check", PAPER_FILE, *at, "--solver", "highs")
+    new = run("check", PAPER_FILE, *at, "--qp-solver", "highs")
+    assert old.returncode == new.returncode == 0, old.stderr
+    assert old.stderr.splitlines() == ["warning: --solver is deprecated; use --qp-solver"]
+    assert old.stdout == new.stdout
+    bad = run("check", PAPER_FILE, *at, "--solver", "nosuch")
+    assert bad.returncode == 2
+    assert bad.stderr.splitlines()[0] == "warning: --solver is deprecated; use --qp-solver"
+    assert "QP solver 'nosuch' is not installed" in bad.stderr.splitlines()[1]

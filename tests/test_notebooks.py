@@ -1,4 +1,8 @@
-"""The notebooks run top to bottom, headless, and their key printed results are right."""
+"""The notebooks run top to bottom, headless under Agg (as in a script or CI), and their key printed results are right.
+
+The documentation build (docs/conf.py, run by .ci/run) executes them again with the notebook's
+inline backend, so both backends are exercised in CI.
+"""
 
 from pathlib import Path
 
@@ -43,7 +47,9 @@ def test_notebooks_are_stored_without_outputs():
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_runs(path):
+def test_notebook_runs(path, monkeypatch):
+    """Under Agg, as in a script or CI (MPLBACKEND=Agg): a 2-D plot after a 3-D one must not break."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
     text = run(path)
     if path.stem.startswith("01"):
         assert "2 fingers: [(0, 2), (1, 2), (1, 3)]" in text

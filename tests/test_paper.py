@@ -1,4 +1,4 @@
-"""The paper's Section 6, number by number.
+"""The paper's Section 6, number by number (graspregion/paper.py and where the paper differs).
 
 Each expected value is derived here in closed form (exact arithmetic with sqrt(5), the geometry
 of the quadrilateral), not copied from the paper, and the paper's printed value is compared with
@@ -9,9 +9,12 @@ says why; the README's "Where the paper differs" lists the same points.
 import itertools
 
 import numpy as np
+import oracles as o
 import pytest
+from helpers import case_analysis, column_sets_equal
 
 import graspregion as gr
+from graspregion.paper import PAPER_MU, PAPER_VERTICES, paper_polygon
 
 S5 = np.sqrt(5.0)
 MU = 0.5
@@ -146,17 +149,17 @@ EXACT_124 = [
 
 def test_hyperplanes_eq_33_34(paper):
     region = gr.analyze(paper, 2, MU).candidate((1, 3)).region
-    np.testing.assert_allclose(region.A, np.array([[2.0, 2.0], [2.0, 2.0]]) / S5, atol=1e-12)
-    np.testing.assert_allclose(region.b, np.array([-17.0, -7.0]) / S5, atol=1e-12)
+    np.testing.assert_allclose(region.moment_A, np.array([[2.0, 2.0], [2.0, 2.0]]) / S5, atol=1e-12)
+    np.testing.assert_allclose(region.moment_b, np.array([-17.0, -7.0]) / S5, atol=1e-12)
     # Printed: 0.894 l2 + 0.894 l4 = 7.602 and = 3.130. 17/sqrt(5) = 7.6026: the paper truncates.
-    assert abs(-region.b[0] - 7.602) < 1e-3 and abs(-region.b[1] - 3.130) < 1e-3
+    assert abs(-region.moment_b[0] - 7.602) < 1e-3 and abs(-region.moment_b[1] - 3.130) < 1e-3
 
 
 def test_hyperplanes_eq_36_to_39(paper):
     region = gr.analyze(paper, 3, MU).candidate((0, 1, 3)).region
     for j, (a, b) in enumerate(EXACT_124):
-        np.testing.assert_allclose(region.A[:, j], np.array(a) / S5, atol=1e-12)
-        assert region.b[j] == pytest.approx(b / S5, abs=1e-12)
+        np.testing.assert_allclose(region.moment_A[:, j], np.array(a) / S5, atol=1e-12)
+        assert region.moment_b[j] == pytest.approx(b / S5, abs=1e-12)
     printed = [
         ((0.0, 0.894, 0.894), -7.602),
         ((0.0, 0.894, 0.894), -3.130),
@@ -164,8 +167,8 @@ def test_hyperplanes_eq_36_to_39(paper):
         ((1.192, 1.491, 0.894), -9.091),
     ]
     for j, (a, b) in enumerate(printed[:3]):  # h1..h3 are printed at our scale
-        np.testing.assert_allclose(region.A[:, j], a, atol=1e-3)
-        assert abs(region.b[j] - b) < 1e-3
+        np.testing.assert_allclose(region.moment_A[:, j], a, atol=1e-3)
+        assert abs(region.moment_b[j] - b) < 1e-3
     # Eq. 39 is h4 at the paper's scale 5/3: coefficients 1.192, 1.491, 0.894 are right, but the
     # constant is (5/3)(12.2/sqrt(5)) = 9.0933, not the printed 9.091.
     a4, b4 = np.array(EXACT_124[3][0]) / S5 * 5 / 3, EXACT_124[3][1] / S5 * 5 / 3
@@ -186,7 +189,9 @@ def test_hyperplanes_are_the_moment_of_each_span_vector(paper):
             forces = h.reshape(3, 2, 1) * cones
             forces = forces.sum(axis=1)
             torque = np.sum(points[:, 0] * forces[:, 1] - points[:, 1] * forces[:, 0])
-            assert candidate.region.A[:, j] @ l + candidate.region.b[j] == pytest.approx(torque, abs=1e-12)
+            assert candidate.region.moment_A[:, j] @ l + candidate.region.moment_b[j] == pytest.approx(
+                torque, abs=1e-12
+            )
 
 
 # ------------------------------------------------------------------------------ regions
@@ -318,3 +323,29 @@ def test_force_cone_eq_46(paper):
     cone = gr.force_cone(paper, (0, 1, 3), l_a, MU)
     assert cone.shape == (6, 4)
     assert columns_as_set(unit_columns(cone), 2) == columns_as_set(unit_columns(printed), 2)
+
+
+# ------------------------------------------------------------------------------ graspregion.paper
+def test_the_paper_module():
+    polygon = paper_polygon()
+    assert PAPER_VERTICES == tuple(map(tuple, o.PAPER_VERTICES)) and PAPER_MU == 0.5
+    np.testing.assert_array_equal(polygon.vertices, PAPER_VERTICES)
+    assert polygon.is_counterclockwise and polygon.area == pytest.approx(42.5)
+
+
+# ------------------------------------------------------------------------------ against the oracles
+def test_paper_two_finger_candidates_include_the_wedge():
+    """The paper lists only its edges 1-3 and 2-4; edges 2-3 (ours (1,2)) also pass."""
+    an = case_analysis("paper-mu0.5-n2")
+    assert [tuple(c.edges) for c in an.candidates] == [(0, 2), (1, 2), (1, 3)]
+    reg = {tuple(c.edges): c.region for c in an.candidates}[(1, 2)]
+    assert reg.contains(np.array([7.0, 4.0]))
+    assert reg.volume == pytest.approx(25 / (6 * np.sqrt(2)), rel=1e-9)
+
+
+def test_paper_three_finger_span_vectors_and_points():
+    c = {tuple(x.edges): x for x in case_analysis("paper-mu0.5-n3").candidates}[(0, 1, 3)]
+    exact = np.array([[0, 0, 0, 1, 0, 1], [0, 0, 1, 0, 1, 0], [0, 0.8, 0, 0.6, 1, 0], [0.8, 0, 0, 1, 0.6, 0]], float).T
+    assert column_sets_equal(c.span_vectors, exact, 1e-9)
+    assert not c.region.contains(np.array([1.0, 8.0, 5.0]))  # l_b, eq. (47)
+    assert c.region.contains(np.array([2.016, 6.191, 1.300]))  # l_a, eq. (45)

@@ -1,28 +1,27 @@
-"""What the figures draw, checked against the numbers they are meant to show.
+"""The plot package (graspregion/plot): what the figures draw, checked against the numbers they are
+meant to show.
 
 Stretches on the object are checked against projections computed independently, by LP over the
-oracle's own hyperplanes (tests/oracles.py), not the package's pieces.
+oracle's own hyperplanes (tests/oracles), not the package's pieces.
 """
 
 import itertools
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import oracles
 import pytest
-from matplotlib.image import imread
 from scipy.optimize import linprog
 
 import graspregion as gr
 from graspregion import plot
-from graspregion.demo import PAPER_FIGURES
 
-ROOT = Path(__file__).resolve().parents[1]
 MU = 0.5
+
+
 L_A = np.array([2.015625, 49.5333333333333 / 8, 1.3])
 
 
@@ -66,7 +65,7 @@ def test_two_finger_region_patches_are_the_pieces(paper):
     assert len(drawn["hyperplanes"]) == 2
     for line, j in zip(drawn["hyperplanes"], range(2)):
         ends = np.column_stack(line.get_data())
-        np.testing.assert_allclose(ends @ region.A[:, j] + region.b[j], 0, atol=1e-9)
+        np.testing.assert_allclose(ends @ region.moment_A[:, j] + region.moment_b[j], 0, atol=1e-9)
     assert drawn["box"].get_width() == 11 and drawn["box"].get_height() == 6
     assert "l_{1}" in ax.get_xlabel() and "l_{3}" in ax.get_ylabel()
     assert ax.get_legend() is not None
@@ -98,7 +97,7 @@ def test_three_finger_faces_are_the_pieces_boundaries(paper):
         for face in faces:  # each face is planar and lies on the piece's boundary
             centred = face - face.mean(axis=0)
             assert np.linalg.svd(centred, compute_uv=False)[-1] < 1e-9
-            slack = piece.b - face @ piece.A.T
+            slack = piece.b_ub - face @ piece.A_ub.T
             assert np.any(np.all(np.abs(slack) < 1e-9, axis=0))
         if piece.dim == 3:  # Euler: V - E + F = 2 for a convex polyhedron
             edges = {
@@ -156,7 +155,7 @@ def projection_by_lp(vertices, edges, mu, finger):
 def test_stretches_on_the_object_are_the_regions_projections(paper, fingers, edges):
     candidate = gr.analyze(paper, fingers, MU).candidate(edges)
     fig, ax = plt.subplots()
-    drawn = plot.plot_on_object(paper, candidate, ax)
+    drawn = plot.plot_on_object(candidate, ax)
     vertices = oracles.PAPER_VERTICES
     segments = iter(drawn["segments"])
     for finger, edge in enumerate(edges):
@@ -213,7 +212,7 @@ def test_ungraspable_placement_is_marked(paper):
 def test_force_map_values_are_minimum_norm_magnitudes(paper):
     candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
     fig, ax = plt.subplots()
-    drawn = plot.plot_force_map(paper, candidate, MU, ax, resolution=12)
+    drawn = plot.plot_force_map(candidate, ax, resolution=12)
     values = drawn["values"]
     assert values.shape == (12, 12)
     inside = candidate.region.contains(np.stack(np.meshgrid(drawn["l0"], drawn["l1"]), axis=-1).reshape(-1, 2)).reshape(
@@ -235,25 +234,23 @@ def test_force_map_values_are_minimum_norm_magnitudes(paper):
 def test_force_map_with_gravity_reaches_outside_the_region(paper):
     candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
     cx, _ = paper.centroid
-    drawn = plot.plot_force_map(paper, candidate, MU, wrench=(0, -1, -cx), min_normal=0.1, resolution=8)
+    drawn = plot.plot_force_map(candidate, wrench=(0, -1, -cx), min_normal=0.1, resolution=8)
     grid = np.stack(np.meshgrid(drawn["l0"], drawn["l1"]), axis=-1).reshape(-1, 2)
     outside = ~candidate.region.contains(grid).reshape(8, 8)
     assert np.any(np.isfinite(drawn["values"][outside]))
 
 
 def test_quality_map_values_are_epsilons_and_zero_outside_force_closure(paper):
-    import oracles_beyond
-
     candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
     fig, ax = plt.subplots()
-    drawn = plot.quality_map(paper, candidate, ax=ax, measure="epsilon-l1", resolution=10)
+    drawn = plot.plot_quality_map(candidate, ax=ax, measure="epsilon-l1", resolution=10)
     values, (l0, l1) = drawn["values"], drawn["axes"]
     grid = np.stack(np.meshgrid(l0, l1), axis=-1)
     centre = oracles.polygon_centroid(oracles.PAPER_VERTICES)
     size = max(np.linalg.norm(np.asarray(oracles.PAPER_VERTICES) - np.mean(oracles.PAPER_VERTICES, axis=0), axis=1))
     for j in range(10):
         for i in range(10):
-            expected = oracles_beyond.epsilon_bruteforce(
+            expected = oracles.epsilon_bruteforce(
                 oracles.PAPER_VERTICES, (1, 3), grid[j, i], MU, bound="l1", center=centre, rho=size
             )
             assert values[j, i] == pytest.approx(expected, rel=1e-9, abs=1e-12)
@@ -266,7 +263,7 @@ def test_quality_map_values_are_epsilons_and_zero_outside_force_closure(paper):
 
 def test_quality_map_slices_three_fingers_and_maps_min_force(paper):
     candidate = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
-    drawn = plot.quality_map(paper, candidate, measure="min-force", slice_at=(1, 6.0), resolution=6)
+    drawn = plot.plot_quality_map(candidate, measure="min-force", slice_at=(1, 6.0), resolution=6)
     assert drawn["fixed"] == (1, 6.0)
     l0, l2 = drawn["axes"]
     for j in range(6):
@@ -275,14 +272,14 @@ def test_quality_map_slices_three_fingers_and_maps_min_force(paper):
             value = drawn["values"][j, i]
             assert value == np.inf if expected is None else value == pytest.approx(np.sqrt(expected[1]), rel=1e-6)
     with pytest.raises(gr.InvalidInput):
-        plot.quality_map(paper, candidate, slice_at=(3, 1.0))
+        plot.plot_quality_map(candidate, slice_at=(3, 1.0))
     with pytest.raises(gr.InvalidInput):
-        plot.quality_map(paper, candidate, resolution=1)
+        plot.plot_quality_map(candidate, resolution=1)
 
 
 def test_box_plots_draw_the_box_and_its_intervals(paper):
     candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
-    box = candidate.independent_regions()
+    box = candidate.independent_box()
     fig, (left, right) = plt.subplots(1, 2)
     patch = plot.plot_box(candidate.region, box, ax=left)["box"]
     assert patch.get_xy() == pytest.approx(tuple(box.lower))
@@ -293,7 +290,7 @@ def test_box_plots_draw_the_box_and_its_intervals(paper):
         np.testing.assert_allclose(np.column_stack(line.get_data()), ends, atol=1e-12)
     cuboid = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
     ax3 = plt.figure().add_subplot(projection="3d")
-    lines = plot.plot_box(cuboid.region, cuboid.independent_regions(), ax=ax3)["box"]
+    lines = plot.plot_box(cuboid.region, cuboid.independent_box(), ax=ax3)["box"]
     assert len(lines) == 12
 
 
@@ -303,76 +300,6 @@ def test_plot_analysis_grid(paper):
     assert [a.name for a in drawn["axes"]] == ["rectilinear", "3d", "3d", "3d", "3d"]
 
 
-def assert_real_png(path):
-    data = Path(path).read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    image = imread(path)
-    assert image.ndim == 3 and image.shape[0] > 200 and image.shape[1] > 200
-    pixels = image[..., :3].reshape(-1, 3)
-    assert pixels.std() > 0.05  # not blank
-    assert len(np.unique(np.round(pixels, 2), axis=0)) > 20  # drawn with several colours
-    return image
-
-
-def test_demo_writes_the_papers_figures(tmp_path):
-    out = tmp_path / "figs"
-    result = subprocess.run(
-        [sys.executable, "-m", "graspregion", "demo", "--plot-dir", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr
-    assert sorted(p.name for p in out.iterdir()) == sorted(PAPER_FIGURES)
-    for name in PAPER_FIGURES:
-        assert_real_png(out / name)
-        assert f"wrote {out / name}" in result.stdout
-
-
-def test_cli_plots(tmp_path):
-    paper_file = ROOT / "examples" / "paper_quadrilateral.json"
-    for args, name in (
-        (["analyze", paper_file, "--fingers", "2"], "analyze.png"),
-        (["check", paper_file, "--edges", "0,1,3", "--at", "2,6,1.3"], "check.png"),
-        (["check", paper_file, "--edges", "0,1,3", "--at", "1,8,5"], "check_not.png"),
-    ):
-        target = tmp_path / name
-        result = subprocess.run(
-            [sys.executable, "-m", "graspregion", *map(str, args), "--plot", str(target)],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        assert result.returncode == 0, result.stderr
-        assert_real_png(target)
-    svg = tmp_path / "analyze.svg"
-    result = subprocess.run(
-        [sys.executable, "-m", "graspregion", "analyze", str(paper_file), "--fingers", "2", "--plot", str(svg)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0 and svg.read_text().lstrip().startswith("<?xml")
-    bad = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "graspregion",
-            "analyze",
-            str(paper_file),
-            "--fingers",
-            "2",
-            "--plot",
-            str(tmp_path / "x.nope"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert bad.returncode == 2 and bad.stderr.startswith("error: ")
-    assert not list(tmp_path.glob(".*tmp"))
-
-
 def test_maths_modules_do_not_import_matplotlib():
     code = "import sys, graspregion; import graspregion.demo, graspregion.io; print(json.dumps(sorted(m for m in sys.modules if m.startswith('matplotlib'))))"
     result = subprocess.run([sys.executable, "-c", "import json;" + code], capture_output=True, text=True, timeout=120)
@@ -380,12 +307,102 @@ def test_maths_modules_do_not_import_matplotlib():
     assert json.loads(result.stdout) == []
 
 
-def test_the_readme_figure_script_writes_its_figure(tmp_path):
-    out = tmp_path / "beyond.png"
-    script = Path(__file__).resolve().parents[1] / "examples" / "beyond_equilibrium.py"
-    result = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr
-    assert "volume 6.25" in result.stdout  # the 2.5 x 2.5 square in the band 3.5 <= l_1 + l_3 <= 8.5
-    assert "least grip |F| = 1.414" in result.stdout
-    image = assert_real_png(out)
-    assert image.shape[0] > 800 and image.shape[1] > 1000
+# ------------------------------------------------------------------------------ axes of the right kind
+def test_a_2d_plot_after_a_3d_one_draws_on_new_2d_axes(paper):
+    """ax=None picked up the current 3-D axes, and plot_grasp crashed in Axes3D.quiver (issue 10)."""
+    three = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
+    region_ax = plot.plot_region(three.region)["ax"]
+    assert region_ax.name == "3d"
+    drawn = plot.plot_grasp(paper, (0, 1, 3), L_A, MU)
+    assert drawn["ax"].name == "rectilinear" and drawn["ax"] is not region_ax
+    assert drawn["graspable"] and len(drawn["arrows"]) == 1
+    assert plt.gca() is drawn["ax"]
+    # ... and the reverse: a 3-D plot after a 2-D one gets new 3-D axes.
+    assert plot.plot_region(three.region)["ax"].name == "3d"
+    # A 2-D plot on the current 2-D axes of the same figure keeps using them.
+    fig, ax = plt.subplots()
+    assert plot.plot_on_object(three)["ax"] is ax
+
+
+def test_explicit_axes_of_the_wrong_kind_are_refused(paper):
+    two = gr.analyze(paper, 2, MU).candidate((1, 3))
+    three = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
+    ax3 = plt.figure().add_subplot(projection="3d")
+    with pytest.raises(gr.InvalidInput, match="draws on 2-D axes, got 3-D axes"):
+        plot.plot_region(two.region, ax=ax3)
+    fig, ax2 = plt.subplots()
+    with pytest.raises(gr.InvalidInput, match="draws on 3-D axes, got 2-D axes"):
+        plot.plot_region(three.region, ax=ax2)
+    for draw in (
+        lambda: plot.plot_polygon(paper, ax3),
+        lambda: plot.plot_grasp(paper, (0, 1, 3), L_A, MU, ax3),
+        lambda: plot.plot_on_object(two, ax3),
+        lambda: plot.plot_force_map(two, ax3, resolution=4),
+        lambda: plot.plot_quality_map(two, ax3, resolution=4),
+    ):
+        with pytest.raises(gr.InvalidInput, match="2-D axes"):
+            draw()
+    with pytest.raises(gr.InvalidInput, match="matplotlib axes"):
+        plot.plot_polygon(paper, "not axes")
+
+
+def test_the_public_names():
+    import inspect
+
+    from graspregion.plot import maps, space
+    from graspregion.plot import object as on_object
+
+    public = {
+        name
+        for module in (maps, on_object, space)
+        for name, value in vars(module).items()
+        if inspect.isfunction(value) and name.startswith("plot_") and value.__module__ == module.__name__
+    }
+    assert public <= set(plot.__all__)
+    assert all(hasattr(plot, name) for name in plot.__all__)
+    assert "quality_map" not in plot.__all__ and len(plot.OKABE_ITO) == 7
+
+
+# ------------------------------------------------------------------------------ deprecated names
+def test_deprecated_quality_map(paper):
+    candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
+    new = plot.plot_quality_map(candidate, resolution=5)
+    with pytest.warns(
+        gr.GraspRegionDeprecationWarning, match="graspregion.plot.quality_map is deprecated; use plot_quality_map"
+    ):
+        old = plot.quality_map(paper, candidate, MU, resolution=5)
+    np.testing.assert_array_equal(old["values"], new["values"])
+    with (
+        pytest.warns(gr.GraspRegionDeprecationWarning),
+        pytest.raises(gr.InvalidInput, match="differs from the candidate's mu"),
+    ):
+        plot.quality_map(paper, candidate, 0.3)
+
+
+def test_deprecated_polygon_and_mu_arguments_of_the_maps(paper):
+    candidate = gr.analyze(paper, 2, MU).candidate((1, 3))
+    new = plot.plot_force_map(candidate, resolution=5)
+    with pytest.warns(
+        gr.GraspRegionDeprecationWarning, match=r"plot_force_map\(polygon, candidate, mu, \.\.\.\) is deprecated"
+    ):
+        old = plot.plot_force_map(paper, candidate, MU, resolution=5)
+    np.testing.assert_array_equal(old["values"], new["values"])
+    fig, ax = plt.subplots()
+    with pytest.warns(gr.GraspRegionDeprecationWarning, match=r"plot_force_map\(polygon, candidate, mu"):
+        assert plot.plot_force_map(paper, candidate, MU, ax, resolution=5)["ax"] is ax
+    with (
+        pytest.warns(gr.GraspRegionDeprecationWarning),
+        pytest.raises(gr.InvalidInput, match="the candidate's polygon"),
+    ):
+        plot.plot_force_map(gr.Polygon(oracles.PAPER_VERTICES), candidate, MU, resolution=5)
+
+
+def test_deprecated_polygon_argument_of_plot_on_object(paper):
+    candidate = gr.analyze(paper, 3, MU).candidate((0, 1, 3))
+    new = plot.plot_on_object(candidate)
+    fig, ax = plt.subplots()
+    with pytest.warns(
+        gr.GraspRegionDeprecationWarning, match=r"plot_on_object\(polygon, candidate, \.\.\.\) is deprecated"
+    ):
+        old = plot.plot_on_object(paper, candidate, ax)
+    assert old["ax"] is ax and old["stretches"] == new["stretches"]

@@ -1,5 +1,7 @@
 import numpy as np
+import oracles as o
 import pytest
+from helpers import random_polygon
 
 import graspregion as gr
 
@@ -95,9 +97,7 @@ def test_invalid_polygons_are_refused_with_a_message(vertices, message):
 
 def test_self_intersection_found_in_a_large_star():
     rng = np.random.default_rng(3)
-    angles = np.sort(rng.uniform(0, 2 * np.pi, 3000))
-    radii = rng.uniform(1, 2, angles.size)
-    star = np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
+    star = random_polygon(rng, 3000, angles="sorted", min_gap=0.0, radii=(1, 2))
     gr.Polygon(star)  # star-shaped about the origin: simple
     swapped = star.copy()
     swapped[[10, 1500]] = swapped[[1500, 10]]
@@ -117,3 +117,22 @@ def test_arrays_are_read_only():
     polygon = gr.Polygon(SQUARE)
     with pytest.raises(ValueError):
         polygon.vertices[0, 0] = 5.0
+
+
+@pytest.mark.parametrize("vertices", [o.PAPER_VERTICES, o.PAPER_CW_VERTICES, o.CONVEX_PENTAGON, o.NONCONVEX_HEXAGON])
+def test_geometry_matches_the_oracle(vertices):
+    polygon = gr.Polygon(vertices)
+    starts, t, L, n = o.edge_geometry(vertices)
+    np.testing.assert_array_equal(polygon.edge_starts, starts)
+    np.testing.assert_allclose(polygon.edge_directions, t, atol=1e-15)
+    np.testing.assert_allclose(polygon.edge_lengths, L, rtol=1e-15)
+    np.testing.assert_allclose(polygon.inward_normals, n, atol=1e-15)
+    assert polygon.area == pytest.approx(abs(o.signed_area(vertices)), rel=1e-14)
+    assert polygon.is_counterclockwise == (o.signed_area(vertices) > 0)
+    np.testing.assert_allclose(polygon.centroid, o.polygon_centroid(vertices), rtol=1e-13)
+    # The size tolerances are relative to: the largest distance from the vertices' mean.
+    mean = np.mean(np.asarray(vertices, dtype=float), axis=0)
+    np.testing.assert_allclose(polygon.reference_point, mean, rtol=1e-15)
+    assert polygon.size == pytest.approx(max(np.linalg.norm(np.asarray(vertices) - mean, axis=1)), rel=1e-15)
+    assert len(polygon) == polygon.num_edges == len(vertices)
+    assert repr(polygon).startswith(f"Polygon({len(vertices)} vertices, ")
