@@ -75,7 +75,7 @@ def _cvxpy_lp(name: str) -> Callable[[dict[str, Any]], Outcome]:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                problem.solve(solver=name.upper(), **solvers._LP_OPTIONS.get(name, {}))
+                problem.solve(solver=name.upper(), **solvers.backend(name).lp_options)
         except Exception as exn:  # a failure of the backend is a data point, not an error
             return Outcome(False, f"error: {type(exn).__name__}", np.nan, time.perf_counter() - start, 0.0)
         total = time.perf_counter() - start
@@ -100,7 +100,7 @@ def _clarabel_lp(data: dict[str, Any]) -> Outcome:
     cones = ([clarabel.ZeroConeT(len(b_eq))] if len(b_eq) else []) + [clarabel.NonnegativeConeT(len(b_ub))]
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    for key, value in solvers._LP_OPTIONS.get("clarabel", {}).items():
+    for key, value in solvers.backend("clarabel").lp_options.items():
         setattr(settings, key, value)
     solver = clarabel.DefaultSolver(
         sparse.csc_matrix((c.size, c.size)), c, A, np.concatenate([b_eq, b_ub]), cones, settings
@@ -160,7 +160,7 @@ def _qpsolvers_qp(name: str) -> Callable[[dict[str, Any]], Outcome]:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                solution = qpsolvers.solve_problem(problem, solver=name, **solvers._QP_OPTIONS.get(name, {}))
+                solution = qpsolvers.solve_problem(problem, solver=name, **solvers.backend(name).qp_options)
         except Exception as exn:  # a failure of the backend is a data point, not an error
             return Outcome(False, f"error: {type(exn).__name__}", np.nan, time.perf_counter() - start, 0.0)
         total = time.perf_counter() - start

@@ -60,10 +60,10 @@ def measure(quick: bool = False) -> list[dict[str, str]]:
 
     # Force closure: the vectorised test against one LP per placement.
     points = rng.uniform(0, 1, (100_000, 3)) * three.region.lengths
-    fast, closed = median_time(lambda: three.region.force_closure(points), repeats)
+    fast, closed = median_time(lambda: three.force_closure(points), repeats)
     sample = points[:60]
-    per_lp = [median_time(lambda p=p: three.region.force_closure(p, method="lp"), 1)[0] for p in sample]
-    agree = np.array_equal(three.region.force_closure(sample, method="lp"), np.asarray(closed)[:60])
+    per_lp = [median_time(lambda p=p: three.force_closure(p, test="lp"), 1)[0] for p in sample]
+    agree = np.array_equal(three.force_closure(sample, test="lp"), np.asarray(closed)[:60])
     slow = float(np.median(per_lp)) * len(points)
     rows.append(
         {
@@ -77,7 +77,7 @@ def measure(quick: bool = False) -> list[dict[str, str]]:
 
     # Largest independent box: exact J^2 convex problems against grid brute force.
     for candidate, resolution in ((two, 60), (three, 12 if quick else 16)):
-        exact_time, box = median_time(candidate.independent_regions, repeats)
+        exact_time, box = median_time(candidate.independent_box, repeats)
         axes, grid = grid_points(candidate.region.lengths, resolution)
         start = time.perf_counter()
         inside = np.asarray(candidate.region.contains(grid)).reshape([resolution] * len(axes))
@@ -96,7 +96,7 @@ def measure(quick: bool = False) -> list[dict[str, str]]:
     # Least grip force under gravity: one QP against the best of a grid of force QPs.
     cx = polygon.centroid[0]
     gravity = (0.0, -1.0, -cx)
-    exact_time, best = median_time(lambda: gr.optimal_placement(polygon, three, wrench=gravity), repeats)
+    exact_time, best = median_time(lambda: gr.optimal_placement(three, wrench=gravity), repeats)
     _, grid = grid_points(three.region.lengths, 12)
     start = time.perf_counter()
     batch = gr.min_norm_forces_batch(polygon, three.edges, grid, MU, wrench=gravity)
@@ -113,7 +113,7 @@ def measure(quick: bool = False) -> list[dict[str, str]]:
     )
 
     # Largest epsilon: certified branch and bound against a grid with the same number of evaluations.
-    exact_time, search = median_time(lambda: gr.optimal_placement(polygon, two, objective="epsilon-l1"), 1)
+    exact_time, search = median_time(lambda: gr.optimal_placement(two, objective="epsilon-l1"), 1)
     side = int(np.sqrt(search.evaluations))
     _, grid = grid_points(two.region.lengths, side)
     start = time.perf_counter()

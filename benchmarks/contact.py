@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 import graspregion as gr
-from graspregion.screening import friction_matrix
 
 
 def contact_rows(polygon: gr.Polygon, edges: tuple[int, ...], l: np.ndarray, mu: float) -> np.ndarray:
@@ -14,7 +13,7 @@ def contact_rows(polygon: gr.Polygon, edges: tuple[int, ...], l: np.ndarray, mu:
     Row 0 and 1: ``E1 k`` (eq. 4); row 2: the moment of ``E2 k`` about the origin at placement
     ``l`` (eq. 3), over the object's size.
     """
-    E1 = friction_matrix(polygon, edges, mu)
+    E1 = polygon.contacts(edges, mu).friction_matrix
     points = polygon.contact_points(edges, l)
     directions = E1.T.reshape(-1, 2, 2)
     moment = points[:, None, 0] * directions[:, :, 1] - points[:, None, 1] * directions[:, :, 0]

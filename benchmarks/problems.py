@@ -32,10 +32,9 @@ from typing import Any
 import numpy as np
 
 import graspregion as gr
-from graspregion.forces import _constraints
+from graspregion.forces import force_problem
 from graspregion.paper import PAPER_VERTICES
-from graspregion.polytope import _vertices
-from graspregion.screening import _margin_lp, equilibrium_margins, friction_matrix
+from graspregion.screening import equilibrium_margins
 
 from .contact import contact_rows, margin_lp
 from .exact import min_norm_by_active_sets
@@ -112,8 +111,7 @@ def _screening(polygon, label, fingers, mu, quota, rng):
     margins = equilibrium_margins(polygon, chosen, mu)
     out = []
     for combo, margin in zip(chosen, margins, strict=True):
-        c, A_ub, b_ub, A_eq = _margin_lp(friction_matrix(polygon, tuple(combo), mu))
-        data = {"c": c, "A_ub": A_ub, "b_ub": b_ub, "A_eq": A_eq, "b_eq": np.ones(1)}
+        data = margin_lp(polygon.contacts(tuple(combo), mu).friction_matrix)
         out.append(
             Problem(
                 "screening",
@@ -158,8 +156,8 @@ def _pieces(polygon, label, candidates, quota, rng, sets):
         region = candidate.region
         n = region.fingers
         scale = polygon.size
-        A = region.A / np.linalg.norm(region.A, axis=0)
-        b = region.b / np.linalg.norm(region.A, axis=0)
+        A = region.moment_A / np.linalg.norm(region.moment_A, axis=0)
+        b = region.moment_b / np.linalg.norm(region.moment_A, axis=0)
         box_A = np.vstack([-np.eye(n), np.eye(n)])
         box_b = np.concatenate([np.zeros(n), region.lengths]) / scale
         pairs = list(itertools.combinations(range(A.shape[1]), 2))
@@ -169,7 +167,7 @@ def _pieces(polygon, label, candidates, quota, rng, sets):
                 sign = 1.0 if side == 1 else -1.0
                 rows = np.vstack([-sign * A[:, q], sign * A[:, r], box_A])
                 rhs = np.concatenate([[sign * b[q] / scale, -sign * b[r] / scale], box_b])
-                vertices = _vertices(rows, rhs, rows, rhs, 1e-9)
+                vertices = gr.compute_polytope_vertices(rows, rhs)
                 if "emptiness" in sets:
                     cap = np.zeros((1, n + 1))
                     cap[0, -1] = 1.0
@@ -194,7 +192,7 @@ def _pieces(polygon, label, candidates, quota, rng, sets):
                     others = np.delete(np.arange(len(rows)), i)
                     A_ub = np.vstack([rows[others], rows[i : i + 1]])
                     b_ub = np.concatenate([rhs[others], [rhs[i] + 1.0]])
-                    corners = _vertices(A_ub, b_ub, A_ub, b_ub, 1e-12)
+                    corners = gr.compute_polytope_vertices(A_ub, b_ub)
                     exact = -float(np.max(corners @ rows[i]))
                     data = {"c": -rows[i], "A_ub": A_ub, "b_ub": b_ub}
                     out.append(
@@ -224,7 +222,7 @@ def _forces(polygon, label, candidates, quota, rng, sets):
             for kind, wrench in (("forces", (0.0, 0.0, 0.0)), ("forces-wrench", (0.0, -1.0, -cx))):
                 if kind not in sets:
                     continue
-                G, h, A, b = _constraints(polygon, candidate.edges, l, candidate.mu, np.array(wrench), 1.0)
+                G, h, A, b = force_problem(candidate.contacts, l, np.array(wrench), 1.0)
                 exact = min_norm_by_active_sets(G, h, A, b)
                 if exact is None:
                     continue

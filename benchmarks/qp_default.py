@@ -17,9 +17,9 @@ import time
 import numpy as np
 
 import graspregion as gr
-from graspregion.forces import _constraints, _polish
+from graspregion.forces import force_problem
 from graspregion.paper import PAPER_MU, paper_polygon
-from graspregion.solvers import solve_qp
+from graspregion.solvers import polish, run_qp
 
 
 def _placements(rng: np.random.Generator, count: int):
@@ -53,7 +53,7 @@ def main(argv=None) -> None:
     problems = _placements(rng, args.placements // 2)
     built = []
     for polygon, edges, l, mu, wrench in problems:
-        G, h, A, b = _constraints(polygon, edges, l, mu, wrench, 1.0)
+        G, h, A, b = force_problem(polygon.contacts(edges, mu), l, wrench, 1.0)
         magnitude = max(1.0, float(np.abs(wrench[:2]).max()), abs(wrench[2]) / polygon.size)
         built.append((G, h, A, b, magnitude))
     results = {}
@@ -61,16 +61,17 @@ def main(argv=None) -> None:
         rows = []
         for G, h, A, b, magnitude in built:
             n2 = G.shape[1]
+            P, q = 2 * np.eye(n2), np.zeros(n2)
             start = time.perf_counter()
-            solution = solve_qp(2 * np.eye(n2), np.zeros(n2), G, h, A, b, solver=solver)
-            elapsed = time.perf_counter() - start
-            if solution.x is None:
-                rows.append((False, np.nan, np.nan, elapsed))
+            try:  # the backend's own answer, unchecked and unpolished
+                x, _, _ = run_qp(solver, P, q, G, h, A, b)
+            except gr.SolverError:
+                rows.append((False, np.nan, np.nan, time.perf_counter() - start))
                 continue
-            x = solution.x
+            elapsed = time.perf_counter() - start
             scale = max(magnitude, float(np.abs(x).max()))
             residual = max(float(np.max(G @ x - h, initial=0.0)), float(np.abs(A @ x - b).max())) / scale
-            polished = _polish(x, G, h, A, b, magnitude)
+            polished = polish(P, q, G, h, A, b, x, magnitude)
             rows.append((True, residual, (float(x @ x), float(polished @ polished)), elapsed))
         results[solver] = rows
     best = [min(r[k][2][1] for r in results.values() if r[k][0]) for k in range(len(built))]

@@ -62,11 +62,21 @@ def scan(polygon: gr.Polygon, edges: tuple[int, ...], mu: float, k: int, exact: 
 
 
 def star() -> gr.Polygon:
-    """A fixed nonconvex heptagon."""
-    rng = np.random.default_rng(7)
+    """A fixed nonconvex heptagon: its area, 34.741, is below its convex hull's, 37.074.
+
+    (The heptagon used before, from seed 7, was convex: its area equalled its hull's, 34.975.)
+    """
+    rng = np.random.default_rng(14)
     angles = (np.arange(7) + rng.uniform(0.2, 0.8, 7)) * 2 * np.pi / 7
-    radii = rng.uniform(0.45, 1.0, 7) * 5
+    radii = rng.uniform(0.35, 1.0, 7) * 5
     return gr.Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
+
+
+def hull_area(polygon: gr.Polygon) -> float:
+    """Area of the polygon's convex hull: equal to its area exactly when it is convex."""
+    from scipy.spatial import ConvexHull
+
+    return float(ConvexHull(polygon.vertices).volume)
 
 
 CASES = (

@@ -33,11 +33,11 @@ def smoke() -> int:
 
     polygon = gr.Polygon(np.column_stack([np.cos(np.linspace(0, 6, 14)), np.sin(np.linspace(0, 6, 14))]))
     for fingers in (2, 3):
-        geometric = gr.screen(polygon, fingers, 0.3, method="geometric")
+        closed_form = gr.screen(polygon, fingers, 0.3, screening="closed-form")
         assert (
-            geometric
-            == gr.screen(polygon, fingers, 0.3, method="lp")
-            == gr.screen(polygon, fingers, 0.3, method="lp-loop")
+            closed_form
+            == gr.screen(polygon, fingers, 0.3, screening="lp")
+            == gr.screen(polygon, fingers, 0.3, screening="lp-loop")
         )
     paper = paper_polygon()
     for candidate in gr.analyze(paper, 3, 0.5).candidates:

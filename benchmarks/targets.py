@@ -18,8 +18,7 @@ import numpy as np
 
 import graspregion as gr
 from graspregion.paper import paper_polygon
-from graspregion.screening import friction_matrix
-from graspregion.solvers import _LP_OPTIONS
+from graspregion.solvers import backend
 
 from .contact import contact_rows
 from .machine import describe
@@ -32,7 +31,7 @@ def naive_margin(E1: np.ndarray) -> float:
     k = cp.Variable(E1.shape[1], nonneg=True)
     s = cp.Variable()
     problem = cp.Problem(cp.Minimize(s), [cp.abs(E1 @ k) <= s, cp.sum(k) == 1])
-    problem.solve(solver="CLARABEL", **_LP_OPTIONS.get("clarabel", {}))
+    problem.solve(solver="CLARABEL", **backend("clarabel").lp_options)
     return float(problem.value)
 
 
@@ -44,7 +43,7 @@ def naive_graspable(polygon: gr.Polygon, edges: tuple[int, ...], l: np.ndarray, 
     k = cp.Variable(rows.shape[1], nonneg=True)
     s = cp.Variable()
     problem = cp.Problem(cp.Minimize(s), [cp.abs(rows @ k) <= s, cp.sum(k) == 1])
-    problem.solve(solver="CLARABEL", **_LP_OPTIONS.get("clarabel", {}))
+    problem.solve(solver="CLARABEL", **backend("clarabel").lp_options)
     return float(problem.value) <= 1e-7
 
 
@@ -83,14 +82,14 @@ def measure(quick: bool = False) -> list[Row]:
     # 1. Screening a random convex 60-gon, 3 fingers.
     polygon = convex_polygon(60, 1)
     mu = 0.3
-    fast_time, fast = median_time(lambda: gr.screen(polygon, 3, mu, method="geometric"), repeats)
+    fast_time, fast = median_time(lambda: gr.screen(polygon, 3, mu, screening="closed-form"), repeats)
     combos = list(itertools.combinations(range(60), 3))
     picks = [combos[i] for i in rng.choice(len(combos), sample, replace=False)]
     times = []
     accepted = set(fast)
     for combo in picks:
         start = time.perf_counter()
-        margin = naive_margin(friction_matrix(polygon, combo, mu))
+        margin = naive_margin(polygon.contacts(combo, mu).friction_matrix)
         times.append(time.perf_counter() - start)
         assert (margin <= 1e-7) == (combo in accepted), combo
     baseline = float(np.median(times)) * len(combos)
@@ -108,7 +107,7 @@ def measure(quick: bool = False) -> list[Row]:
 
     # 2. All C(200, 3) combinations.
     polygon = convex_polygon(200, 2)
-    big_time, big = median_time(lambda: gr.screen(polygon, 3, mu, method="geometric"), max(2, repeats // 2))
+    big_time, big = median_time(lambda: gr.screen(polygon, 3, mu, screening="closed-form"), max(2, repeats // 2))
     rows.append(
         Row(
             "Screening all C(200, 3) = 1,313,400 combinations",
@@ -122,23 +121,23 @@ def measure(quick: bool = False) -> list[Row]:
 
     # 3. Batched LP on a 25-gon.
     polygon = convex_polygon(25, 3)
-    batched_time, batched = median_time(lambda: gr.screen(polygon, 3, mu, method="lp"), max(2, repeats // 2))
+    batched_time, batched = median_time(lambda: gr.screen(polygon, 3, mu, screening="lp"), max(2, repeats // 2))
     combos = list(itertools.combinations(range(25), 3))
     if quick:
         combos = combos[:: len(combos) // sample]
     start = time.perf_counter()
-    naive = [c for c in combos if naive_margin(friction_matrix(polygon, c, mu)) <= 1e-7]
+    naive = [c for c in combos if naive_margin(polygon.contacts(c, mu).friction_matrix) <= 1e-7]
     naive_time = time.perf_counter() - start
     if quick:
         naive_time *= 2300 / len(combos)
         identical = set(naive) == set(batched) & set(combos)
     else:
         identical = naive == batched
-    loop_time, loop = median_time(lambda: gr.screen(polygon, 3, mu, method="lp-loop"), 1)
+    loop_time, loop = median_time(lambda: gr.screen(polygon, 3, mu, screening="lp-loop"), 1)
     ratio = naive_time / batched_time
     rows.append(
         Row(
-            'method="lp" batched on a 25-gon (2,300 combinations)',
+            'screening="lp" batched on a 25-gon (2,300 combinations)',
             ">= 20x faster than one cvxpy problem per combination, identical answers",
             f"{batched_time:.3f} s",
             f"{naive_time:.2f} s fresh cvxpy problems; {loop_time:.2f} s cached per-combination loop",
@@ -173,8 +172,8 @@ def measure(quick: bool = False) -> list[Row]:
     )
 
     # 5. Building one 3-finger region.
-    def build(method: str) -> float:
-        candidate = gr.Candidate(paper, (0, 1, 3), 0.5, None, method)
+    def build(reduction: str) -> float:
+        candidate = gr.Candidate(paper, (0, 1, 3), 0.5, None, reduction)
         region = candidate.region
         _ = [p.vertices for p in region.pieces]
         return region.volume
@@ -187,7 +186,7 @@ def measure(quick: bool = False) -> list[Row]:
             "Building one 3-finger region (paper, edges 0,1,3: pieces, vertices, volume)",
             "within 20 ms median",
             f"{1e3 * build_time:.1f} ms",
-            f"{1e3 * lp_time:.0f} ms with LP calls (method='lp')",
+            f"{1e3 * lp_time:.0f} ms with LP calls (reduction='lp')",
             f"{lp_time / build_time:.1f}x",
             build_time <= 0.02,
         )
