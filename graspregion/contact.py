@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,7 +29,7 @@ from ._linalg import cross2
 if TYPE_CHECKING:
     from .polygon import Polygon
 
-__all__ = ["PlanarContacts", "cone_edges"]
+__all__ = ["ContactBatch", "PlanarContacts", "cone_edges", "contact_batch"]
 
 
 def cone_edges(normals: NDArray[np.float64], tangents: NDArray[np.float64], mu: float) -> NDArray[np.float64]:
@@ -235,3 +235,35 @@ class PlanarContacts:
         forces = np.broadcast_to(cones.reshape(1, -1, 2), (len(flat), 2 * self.fingers, 2))
         wrenches = np.concatenate([forces.transpose(0, 2, 1), torques.reshape(len(flat), 1, -1) / rho], axis=1)
         return wrenches[0] if rows.ndim == 1 else wrenches
+
+
+class ContactBatch(NamedTuple):
+    """The contact data of many edge combinations at once (what batched steps need), by finger.
+
+    Attributes
+    ----------
+    cone_edges
+        ``(K, n, 2, 2)`` unit friction-cone edges (as :attr:`PlanarContacts.cone_edges`).
+    tangents
+        ``(K, n, 2)`` edge directions ``t_i``.
+    arms
+        ``(K, n, 2)`` edge start vertices relative to the reference point, ``r0_i - c``.
+    lengths
+        ``(K, n)`` edge lengths.
+    """
+
+    cone_edges: NDArray[np.float64]
+    tangents: NDArray[np.float64]
+    arms: NDArray[np.float64]
+    lengths: NDArray[np.float64]
+
+
+def contact_batch(polygon: Polygon, combinations: NDArray[np.integer], mu: float) -> ContactBatch:
+    """:class:`ContactBatch` of the ``(K, n)`` edge combinations, with friction ``mu`` (validated)."""
+    index = np.asarray(combinations, dtype=np.intp)
+    return ContactBatch(
+        cone_edges=polygon.friction_edges(mu)[index],
+        tangents=polygon.edge_directions[index],
+        arms=(polygon.edge_starts - polygon.reference_point)[index],
+        lengths=polygon.edge_lengths[index],
+    )

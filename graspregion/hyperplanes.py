@@ -8,15 +8,17 @@ hyperplane ``g_j(l) = A[:, j] . l + b[j] = 0`` (eq. 19): ``g_j(l)`` is the momen
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._deprecation import warn_deprecated
-from .contact import PlanarContacts
+from ._linalg import cross2
+from .cone import span_vectors_batch
+from .contact import ContactBatch, PlanarContacts
 
-__all__ = ["boundary_hyperplanes"]
+__all__ = ["HyperplaneBatch", "boundary_hyperplanes", "boundary_hyperplanes_batch"]
 
 
 def boundary_hyperplanes(contacts: Any, H: ArrayLike, *old: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -47,6 +49,58 @@ def boundary_hyperplanes(contacts: Any, H: ArrayLike, *old: Any) -> tuple[NDArra
         return np.zeros((contacts.fingers, 0)), np.zeros(0)
     forces = contacts.forces(span).reshape(span.shape[1], -1)  # (J, 2n): F_j = E2 h_j
     return contacts.lever_rows @ forces.T, forces @ contacts.base_torque_row
+
+
+class HyperplaneBatch(NamedTuple):
+    """Span vectors and boundary hyperplanes of ``K`` candidates, padded to ``Jmax`` columns.
+
+    Attributes
+    ----------
+    J
+        ``(K,)`` number of span vectors of each candidate.
+    H
+        ``(K, 2n, Jmax)`` span vectors (eq. 7), zero in padding columns.
+    A
+        ``(K, n, Jmax)`` hyperplane coefficients (eq. 14), zero in padding columns.
+    b
+        ``(K, Jmax)`` hyperplane offsets (eq. 16), torques about the polygon's reference point.
+    mask
+        ``(K, Jmax)`` bool: column ``j < J[k]`` of candidate ``k``.
+    """
+
+    J: NDArray[np.intp]
+    H: NDArray[np.float64]
+    A: NDArray[np.float64]
+    b: NDArray[np.float64]
+    mask: NDArray[np.bool_]
+
+
+def boundary_hyperplanes_batch(contacts: ContactBatch) -> HyperplaneBatch:
+    """Span vectors and hyperplanes of many candidates at once (eq. 7, 14-19), vectorised.
+
+    The same rays, values and column order as :func:`graspregion.cone.span_vectors` followed by
+    :func:`boundary_hyperplanes` for each candidate (the same floating-point operations), without
+    a loop over candidates. Callers bound the memory by passing blocks of candidates.
+
+    Parameters
+    ----------
+    contacts
+        The candidates' contact data (:func:`graspregion.contact.contact_batch`).
+    """
+    K, n = contacts.lengths.shape
+    owner, slot, rays = span_vectors_batch(contacts.cone_edges.reshape(K, 2 * n, 2))
+    counts = np.bincount(owner, minlength=K).astype(np.intp)
+    Jmax = int(counts.max(initial=0))
+    # Forces f_i = k_i1 e_i1 + k_i2 e_i2; A_ij = t_i x f_i; b_j = sum_i (r0_i - c) x f_i.
+    cones = contacts.cone_edges[owner]  # (R, n, 2, 2)
+    forces = rays[:, 0::2, None] * cones[:, :, 0, :] + rays[:, 1::2, None] * cones[:, :, 1, :]
+    H = np.zeros((K, 2 * n, Jmax))
+    A = np.zeros((K, n, Jmax))
+    b = np.zeros((K, Jmax))
+    H[owner, :, slot] = rays
+    A[owner, :, slot] = cross2(contacts.tangents[owner], forces)
+    b[owner, slot] = cross2(contacts.arms[owner], forces).sum(axis=-1)
+    return HyperplaneBatch(counts, H, A, b, np.arange(Jmax)[None, :] < counts[:, None])
 
 
 def finger_forces(polygon: Any, edges: Any, mu: float, k: ArrayLike) -> NDArray[np.float64]:

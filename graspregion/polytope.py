@@ -19,9 +19,11 @@ Half-spaces are written ``A_ub x <= b_ub``, one row per half-space (the conventi
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from functools import cache, cached_property
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -43,9 +45,15 @@ from .tolerances import (
 __all__ = [
     "ENUMERATION_LIMIT",
     "REDUCTIONS",
+    "BoxVertices",
     "Polytope",
+    "affine_dimensions",
+    "box_vertices",
     "compute_polytope_vertices",
+    "distinct_box_vertices",
     "polytope_from_halfspaces",
+    "same_points",
+    "vertices_of",
 ]
 
 
@@ -112,8 +120,20 @@ class Polytope:
 
     @cached_property
     def volume(self) -> float:
-        """``n``-dimensional measure; 0 for a lower-dimensional polytope."""
-        return _hull_volume(self.vertices, self.dim)
+        """``n``-dimensional measure, exact (:func:`graspregion.volume.polytope_volumes`); 0 when lower-dimensional.
+
+        Computed in units of :attr:`scale` from the defining inequalities within the vertices'
+        bounding box: no convex-hull code, so flat polytopes are no failure.
+        """
+        if self.dim < self.ambient_dimension:
+            return 0.0
+        from .volume import polytope_volumes, scaled_volume
+
+        low, high = self.vertices.min(axis=0), self.vertices.max(axis=0)
+        rows = self.defining_A_ub
+        offsets = (self.defining_b_ub - rows @ low) / self.scale
+        units = polytope_volumes(rows[None], offsets[None], ((high - low) / self.scale)[None])[0]
+        return scaled_volume(units, self.scale, self.ambient_dimension)
 
     def contains(self, points: ArrayLike) -> bool | NDArray[np.bool_]:
         """Whether every defining inequality holds within :attr:`tol`, for an ``(n,)`` point or ``(m, n)`` array."""
@@ -190,6 +210,11 @@ def compute_polytope_vertices(A_ub: ArrayLike, b_ub: ArrayLike) -> NDArray[np.fl
     if math.comb(len(unit_b), unit_A.shape[1]) > ENUMERATION_LIMIT * 50:
         raise InvalidInput(f"{len(unit_b)} inequalities in {unit_A.shape[1]} dimensions are too many to enumerate")
     return _vertices(unit_A, unit_b, unit_A, unit_b, VERTEX_RTOL * scale)
+
+
+def vertices_of(A_ub: NDArray[np.float64], b_ub: NDArray[np.float64], scale: float) -> NDArray[np.float64]:
+    """The vertices of ``{x : A_ub x <= b_ub}`` (unit rows) by enumeration, within ``VERTEX_RTOL * scale``."""
+    return _vertices(A_ub, b_ub, A_ub, b_ub, VERTEX_RTOL * scale)
 
 
 def _data_scale(A: NDArray[np.float64], b: NDArray[np.float64]) -> float:
@@ -352,12 +377,13 @@ def _by_enumeration(unit_A: NDArray[np.float64], unit_b: NDArray[np.float64], sc
     # The kept rows must cut out the same polytope: the same vertices. Near-degenerate slivers,
     # where tolerances decide, go to the LP reduction instead.
     again = _vertices(unit_A[kept], unit_b[kept], unit_A[kept], unit_b[kept], vertex_tol)
-    if not _same_points(again, vertices, vertex_tol):
+    if not same_points(again, vertices, vertex_tol):
         return _UNDECIDED
     return _polytope(unit_A[kept], unit_b[kept], vertices, vertices.mean(axis=0), scale, unit_A, unit_b)
 
 
-def _same_points(first: NDArray[np.float64], second: NDArray[np.float64], tol: float) -> bool:
+def same_points(first: NDArray[np.float64], second: NDArray[np.float64], tol: float) -> bool:
+    """Whether two point sets are the same within ``tol`` (infinity norm), each point matched."""
     if first.shape != second.shape:
         return False
     if not len(first):
@@ -456,15 +482,210 @@ def _affine_dimension(vertices: NDArray[np.float64], tol: float) -> int:
     return vertices.shape[1]
 
 
-def _hull_volume(vertices: NDArray[np.float64], dim: int) -> float:
-    n = vertices.shape[1]
-    if dim < n:
-        return 0.0
-    if n == 1:
-        return float(vertices.max() - vertices.min())
-    from scipy.spatial import ConvexHull
+# ------------------------------------------------------------------ batched, in a box
+# Many small polytopes {y in [0, L] : a_j . y <= c_j} at once, in units of the object's size:
+# the kernel behind the failing sets' volumes (graspregion.volume) and the regions' pieces.
 
-    return float(ConvexHull(vertices).volume)
+
+@cache
+def box_systems(
+    n: int, h: int
+) -> tuple[tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64], NDArray[np.intp]], ...]:
+    """Index tables of the vertex systems, one entry per number ``k`` of free coordinates.
+
+    Each is ``(free (T, k), fixed (T, n - k), at_top (T, n - k) in {0., 1.}, rows (T, k))``.
+    """
+    tables = []
+    for k in range(0, min(n, h) + 1):
+        free_sets = list(itertools.combinations(range(n), k))
+        row_sets = list(itertools.combinations(range(h), k))
+        patterns = list(itertools.product((0.0, 1.0), repeat=n - k))
+        free, fixed, top, rows = [], [], [], []
+        for F in free_sets:
+            others = [i for i in range(n) if i not in F]
+            for pattern in patterns:
+                for R in row_sets:
+                    free.append(F)
+                    fixed.append(others)
+                    top.append(pattern)
+                    rows.append(R)
+        T = len(free)
+        entry = (
+            np.array(free, dtype=np.intp).reshape(T, k),
+            np.array(fixed, dtype=np.intp).reshape(T, n - k),
+            np.array(top, dtype=float).reshape(T, n - k),
+            np.array(rows, dtype=np.intp).reshape(T, k),
+        )
+        for array in entry:
+            array.setflags(write=False)
+        tables.append(entry)
+    return tuple(tables)
+
+
+def solve_small(M: NDArray[np.float64], r: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Solve ``M x = r`` for stacks of ``k x k`` systems; also whether each is regular.
+
+    Rows of ``M`` have length at most 1 (parts of unit rows), so ``|det M| <= 1``; a system is
+    singular when ``|det M| <= SINGULAR_RTOL``.
+    """
+    k = M.shape[-1]
+    if k == 1:
+        det = M[..., 0, 0]
+        regular = np.abs(det) > SINGULAR_RTOL
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = r / np.where(regular, det, 1.0)[..., None]
+        return x, regular
+    if k == 2:
+        m00, m01, m10, m11 = M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1]
+        det = m00 * m11 - m01 * m10
+        regular = np.abs(det) > SINGULAR_RTOL
+        inv = 1.0 / np.where(regular, det, 1.0)
+        r0, r1 = r[..., 0], r[..., 1]
+        x = np.stack([(r0 * m11 - m01 * r1) * inv, (m00 * r1 - r0 * m10) * inv], axis=-1)
+        return x, regular
+    if k == 3:
+        c00 = M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1]
+        c01 = M[..., 1, 2] * M[..., 2, 0] - M[..., 1, 0] * M[..., 2, 2]
+        c02 = M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0]
+        det = M[..., 0, 0] * c00 + M[..., 0, 1] * c01 + M[..., 0, 2] * c02
+        regular = np.abs(det) > SINGULAR_RTOL
+        c10 = M[..., 0, 2] * M[..., 2, 1] - M[..., 0, 1] * M[..., 2, 2]
+        c11 = M[..., 0, 0] * M[..., 2, 2] - M[..., 0, 2] * M[..., 2, 0]
+        c12 = M[..., 0, 1] * M[..., 2, 0] - M[..., 0, 0] * M[..., 2, 1]
+        c20 = M[..., 0, 1] * M[..., 1, 2] - M[..., 0, 2] * M[..., 1, 1]
+        c21 = M[..., 0, 2] * M[..., 1, 0] - M[..., 0, 0] * M[..., 1, 2]
+        c22 = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+        inv = 1.0 / np.where(regular, det, 1.0)
+        r0, r1, r2 = r[..., 0], r[..., 1], r[..., 2]
+        x = np.stack(
+            [
+                (c00 * r0 + c10 * r1 + c20 * r2) * inv,
+                (c01 * r0 + c11 * r1 + c21 * r2) * inv,
+                (c02 * r0 + c12 * r1 + c22 * r2) * inv,
+            ],
+            axis=-1,
+        )
+        return x, regular
+    det = np.linalg.det(M)
+    regular = np.abs(det) > SINGULAR_RTOL
+    safe = np.where(regular[..., None, None], M, np.eye(k))
+    return np.asarray(np.linalg.solve(safe, r[..., None])[..., 0], dtype=np.float64), regular
+
+
+def box_vertices(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """Vertex solutions of ``{y in [0, L] : a_j . y <= c_j}`` for ``N`` polytopes of ``h`` rows, batched.
+
+    Everything is in units of the object's size. A vertex lies on ``n`` independent
+    constraints, and a coordinate can be held at ``0`` or at ``L_i`` but not both, so the
+    systems are: a set of ``k`` free coordinates, ``0`` or ``L_i`` for each other one, and ``k``
+    of the ``h`` rows (:func:`box_systems`; fewer than the ``C(h + 2n, n)`` subsets of all rows).
+    Returns the regular solutions that meet every constraint within ``VERTEX_RTOL``
+    (``(Q, n)``, clipped to the box), and their polytope (``(Q,)``). A vertex where more than
+    ``n`` constraints meet comes once per system through it.
+    """
+    N, h, n = a.shape
+    at = a.transpose(0, 2, 1)
+    points, owners = [], []
+    for free, fixed, top, rows in box_systems(n, h):
+        T, k = free.shape
+        values = top[None] * L[:, fixed]  # (N, T, n - k)
+        y = np.empty((N, T, n))
+        t_index = np.arange(T)[:, None]
+        y[:, t_index, fixed] = values
+        if k == 0:
+            ok = np.ones((N, T), dtype=bool)
+        else:
+            M = a[:, rows[:, :, None], free[:, None, :]]  # (N, T, k, k)
+            fixed_part = a[:, rows[:, :, None], fixed[:, None, :]]  # (N, T, k, n - k)
+            rhs = c[:, rows] - np.einsum("ntkf,ntf->ntk", fixed_part, values)
+            x, ok = solve_small(M, rhs)
+            ok &= np.all((x >= -VERTEX_RTOL) & (x <= L[:, free] + VERTEX_RTOL), axis=2)
+            y[:, t_index, free] = x
+        ok &= np.all(np.matmul(y, at) <= c[:, None, :] + VERTEX_RTOL, axis=2)
+        owner, system = np.nonzero(ok)
+        points.append(y[owner, system])
+        owners.append(owner)
+    X = np.concatenate(points)
+    owner = np.concatenate(owners)
+    return np.clip(X, 0.0, L[owner]), owner
+
+
+class BoxVertices(NamedTuple):
+    """Distinct vertices of ``N`` polytopes, stored flat, polytope by polytope.
+
+    ``X`` ``(G, n)`` coordinates; ``owner`` ``(G,)`` polytope; ``first``/``counts`` ``(N,)``
+    where each polytope's vertices start and how many; ``slot`` ``(G,)`` index within its
+    polytope; ``active`` ``(G, m)`` the constraints each lies on (``y_i >= 0``, ``y_i <= L_i``,
+    then the rows).
+    """
+
+    X: NDArray[np.float64]
+    owner: NDArray[np.intp]
+    first: NDArray[np.intp]
+    counts: NDArray[np.intp]
+    slot: NDArray[np.intp]
+    active: NDArray[np.bool_]
+
+
+def distinct_box_vertices(
+    X: NDArray[np.float64],
+    owner: NDArray[np.intp],
+    a: NDArray[np.float64],
+    c: NDArray[np.float64],
+    L: NDArray[np.float64],
+) -> BoxVertices:
+    """Merge repeated solutions (within ``VERTEX_RTOL``, infinity norm) and find each vertex's constraints.
+
+    Solutions are sorted by polytope and by coordinates rounded to 1e-10 (size units), so that
+    repeats of one vertex (which differ by rounding only) are neighbours; a merged vertex lies
+    on every constraint any of its repeats lies on. A repeat left unmerged (its rounded
+    coordinates straddle a grid line) has the same incidences as its twin, so the triangulation
+    never separates them and the simplices holding both are flat: it changes nothing.
+    """
+    N, h, n = a.shape
+    keys = np.round(X * 1e10)
+    order = np.lexsort(tuple(keys[:, i] for i in range(n - 1, -1, -1)) + (owner,))
+    X, owner = X[order], owner[order]
+    repeat = np.zeros(len(X), dtype=bool)
+    if len(X) > 1:
+        repeat[1:] = (owner[1:] == owner[:-1]) & (np.max(np.abs(X[1:] - X[:-1]), axis=1) <= VERTEX_RTOL)
+    rows = a[owner]  # (Q, h, n)
+    slack = np.concatenate([X, L[owner] - X, c[owner] - np.einsum("qd,qhd->qh", X, rows)], axis=1)
+    active = slack <= VERTEX_RTOL
+    starts = np.flatnonzero(~repeat)
+    if len(starts):
+        active = np.logical_or.reduceat(active, starts, axis=0)
+    X, owner = X[starts], owner[starts]
+    count = np.bincount(owner, minlength=N).astype(np.intp)
+    first = (np.cumsum(count) - count).astype(np.intp)
+    slot = np.arange(len(X)) - first[owner]
+    return BoxVertices(X, owner, first, count, slot, active)
+
+
+def affine_dimensions(points: NDArray[np.float64], member: NDArray[np.bool_], tol: float) -> NDArray[np.intp]:
+    """Affine dimension of each masked point set (``(B, V, n)``, ``(B, V)``), batched.
+
+    The smallest ``k`` such that every member lies within ``tol`` of the best-fitting
+    ``k``-dimensional affine subspace (as :attr:`Polytope.dim`); -1 for no point.
+    """
+    B, V, n = points.shape
+    size = member.sum(axis=1)
+    mean = np.sum(np.where(member[..., None], points, 0.0), axis=1) / np.maximum(size, 1)[:, None]
+    centred = np.where(member[..., None], points - mean[:, None, :], 0.0)
+    if V < n:
+        centred = np.concatenate([centred, np.zeros((B, n - V, n))], axis=1)
+    directions = np.linalg.svd(centred, full_matrices=False)[2]  # (B, n, n)
+    dims = np.full(B, n, dtype=np.intp)
+    found = np.zeros(B, dtype=bool)
+    for k in range(n + 1):
+        basis = directions[:, :k, :]
+        residual = centred - np.einsum("bvk,bkd->bvd", np.einsum("bvd,bkd->bvk", centred, basis), basis)
+        fits = np.max(np.abs(residual), axis=(1, 2)) <= tol
+        dims = np.where(fits & ~found, k, dims)
+        found |= fits
+    return np.where(size <= 1, size - 1, dims)
 
 
 def _readonly(array: ArrayLike) -> NDArray[np.float64]:

@@ -21,7 +21,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,8 +29,18 @@ from numpy.typing import ArrayLike, NDArray
 from ._deprecation import renamed_keywords, warn_deprecated
 from ._validate import check_placement_array
 from .exceptions import InvalidInput
-from .polytope import REDUCTIONS, Polytope, polytope_from_halfspaces
-from .tolerances import LENGTH_RTOL, SAME_DIRECTION_ATOL, VERTEX_RTOL, VOLUME_ZERO_RTOL
+from .polytope import (
+    REDUCTIONS,
+    Polytope,
+    affine_dimensions,
+    box_vertices,
+    distinct_box_vertices,
+    polytope_from_halfspaces,
+    same_points,
+    vertices_of,
+)
+from .tolerances import IMPLICIT_RTOL, LENGTH_RTOL, SAME_DIRECTION_ATOL, VERTEX_RTOL
+from .volume import region_fill_fraction, representable_box_volume
 
 __all__ = ["Piece", "Region"]
 
@@ -183,8 +193,15 @@ class Region:
 
     @property
     def box_volume(self) -> float:
-        """Volume of the edge box, ``prod(L)``."""
-        return float(np.prod(self._lengths))
+        """Volume of the edge box, ``prod(L)``.
+
+        Raises
+        ------
+        InvalidInput
+            When it is outside the range of a float (``size**n`` beyond about 1e308 or below
+            about 1e-308): it cannot be represented, and no wrong number is given.
+        """
+        return representable_box_volume(self._lengths, self._scale)
 
     # ------------------------------------------------------------------------- membership
     def moments(self, placements: ArrayLike) -> NDArray[np.float64]:
@@ -264,19 +281,29 @@ class Region:
         return results[0], results[1]
 
     @cached_property
-    def volume(self) -> float:
-        """Exact ``n``-dimensional measure of ``V_l`` (eq. 24): box minus the failing sets."""
-        if self._A.shape[1] == 0:
-            return 0.0
-        failing = sum(p.volume for p in self.failing_sets if p is not None)
-        volume = self.box_volume - failing
-        # Cancellation leaves ~1e-16 relative when the region has measure zero.
-        return 0.0 if volume <= VOLUME_ZERO_RTOL * self.box_volume else float(volume)
-
-    @property
     def fill_fraction(self) -> float:
-        """Fraction of the edge box that is graspable, ``volume / prod(L)``."""
-        return self.volume / self.box_volume
+        """Fraction of the edge box that is graspable, ``volume / prod(L)``, exact.
+
+        Computed in units of the object's size (:func:`graspregion.volume.region_volume`), so it
+        is the same at every scale; 0 below ``VOLUME_ZERO_RTOL``.
+        """
+        return region_fill_fraction(self._A, self._b, self._lengths, self._scale)
+
+    @cached_property
+    def volume(self) -> float:
+        """Exact ``n``-dimensional measure of ``V_l`` (eq. 24): box minus the failing sets.
+
+        The failing sets' volumes come from exact vertex enumeration and slicing or a
+        triangulation in units of the object's size (:mod:`graspregion.volume`), whatever the
+        :attr:`reduction`; no convex-hull code and no sampling.
+
+        Raises
+        ------
+        InvalidInput
+            When the volume, of order ``size**n``, is outside the range of a float (use
+            :attr:`fill_fraction`, which is not).
+        """
+        return self.fill_fraction * self.box_volume
 
     @cached_property
     def pieces(self) -> list[Piece]:
@@ -289,8 +316,42 @@ class Region:
         distinct hyperplane remains, the region is that hyperplane within the box and is returned
         as a single piece.
         """
-        box_A, box_b = self._box()
+        if self._reduction == "lp":
+            return self._pieces_by_lp()
         distinct = self._distinct_hyperplanes()
+        if not len(distinct):
+            return []
+        found = _batched_pieces(self._unit_A, self._unit_b, self._lengths, self._scale, distinct)
+        pieces = []
+        for k, (q, r, side) in enumerate(zip(found.q.tolist(), found.r.tolist(), found.side.tolist(), strict=True)):
+            vertices, A, b, defining_A, defining_b = found.piece(k)
+            if not _reproduces(A, b, vertices, self._scale):
+                # Near-degenerate slivers, where tolerances decide which rows are facets: the
+                # LP reduction decides instead (as polytope_from_halfspaces does).
+                polytope = polytope_from_halfspaces(defining_A, defining_b, scale=self._scale, reduction="lp")
+                if polytope is None:
+                    continue
+                A, b = polytope.A_ub, polytope.b_ub
+            pieces.append(
+                Piece(
+                    A_ub=_readonly(A),
+                    b_ub=_readonly(b),
+                    vertices=_readonly(vertices),
+                    interior_point=_readonly(vertices.mean(axis=0)),
+                    scale=self._scale,
+                    defining_A_ub=_readonly(defining_A),
+                    defining_b_ub=_readonly(defining_b),
+                    q=q,
+                    r=r,
+                    side=side,
+                )
+            )
+        return pieces
+
+    def _pieces_by_lp(self) -> list[Piece]:
+        """The pieces with the paper's LP reduction, one piece at a time."""
+        box_A, box_b = self._box()
+        distinct = self._distinct_hyperplanes().tolist()
         if not distinct:
             return []
         halfspaces: list[tuple[NDArray[np.float64], NDArray[np.float64], int, int, int]] = []
@@ -310,7 +371,7 @@ class Region:
                 np.concatenate([b, box_b]),
                 scale=self._scale,
                 lp_solver=self._lp_solver,
-                reduction=self._reduction,
+                reduction="lp",
             )
             if polytope is not None:
                 pieces.append(
@@ -375,30 +436,133 @@ class Region:
 
     # -------------------------------------------------------------------------- helpers
     def _snap_to_box(self, vertices: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Vertices within ``VERTEX_RTOL`` of a box face are put exactly on it (linear solves leave ~1e-14)."""
-        near = VERTEX_RTOL * self._scale
-        snapped = np.clip(vertices, 0.0, self._lengths)
-        snapped = np.where(snapped <= near, 0.0, snapped)
-        snapped = np.where(snapped >= self._lengths - near, self._lengths, snapped)
-        return _readonly(snapped)
+        return _readonly(_snap(vertices, self._lengths, VERTEX_RTOL * self._scale))
 
     def _box(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         n = self.fingers
         return np.vstack([-np.eye(n), np.eye(n)]), np.concatenate([np.zeros(n), self._lengths])
 
-    def _distinct_hyperplanes(self) -> list[int]:
-        distinct: list[int] = []
-        for j in range(self._A.shape[1]):
-            if not any(
-                np.max(np.abs(self._unit_A[:, j] - self._unit_A[:, k])) <= SAME_DIRECTION_ATOL
-                and abs(self._unit_b[j] - self._unit_b[k]) <= self._tol
-                for k in distinct
-            ):
-                distinct.append(j)
-        return distinct
+    def _distinct_hyperplanes(self) -> NDArray[np.intp]:
+        """Hyperplanes that do not repeat an earlier one (same unit normal, offset within ``tol``)."""
+        J = self._A.shape[1]
+        if J == 0:
+            return np.zeros(0, dtype=np.intp)
+        unit_A, unit_b = self._unit_A, self._unit_b
+        same = np.max(np.abs(unit_A[:, :, None] - unit_A[:, None, :]), axis=0) <= SAME_DIRECTION_ATOL
+        same &= np.abs(unit_b[:, None] - unit_b[None, :]) <= self._tol
+        same &= np.tril(np.ones((J, J), dtype=bool), -1)
+        return np.flatnonzero(~same.any(axis=1))
 
     def __repr__(self) -> str:
         return f"Region(fingers={self.fingers}, hyperplanes={self._A.shape[1]})"
+
+
+class _PieceSet(NamedTuple):
+    """The non-empty pieces of one region, found together (:func:`_batched_pieces`), in ``pieces`` order.
+
+    ``vertices[p, :counts[p]]`` are piece ``p``'s vertices (snapped to the box); ``A[p]``, ``b[p]``
+    every row of it (unit normals, ``[row of q, row of r, -e_1 .. -e_n, e_1 .. e_n]``, ``A x <=
+    b``), ``irredundant[p]`` the rows kept (implicit equalities and facets).
+    """
+
+    q: NDArray[np.intp]
+    r: NDArray[np.intp]
+    side: NDArray[np.intp]
+    vertices: NDArray[np.float64]
+    counts: NDArray[np.intp]
+    A: NDArray[np.float64]
+    b: NDArray[np.float64]
+    irredundant: NDArray[np.bool_]
+
+    def piece(self, p: int) -> tuple[NDArray[np.float64], ...]:
+        """``(vertices, A_ub, b_ub, defining_A_ub, defining_b_ub)`` of piece ``p``."""
+        keep = self.irredundant[p]
+        return self.vertices[p, : self.counts[p]], self.A[p][keep], self.b[p][keep], self.A[p], self.b[p]
+
+
+def _batched_pieces(
+    unit_A: NDArray[np.float64],
+    unit_b: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    scale: float,
+    distinct: NDArray[np.intp],
+) -> _PieceSet:
+    """Every non-empty piece ``V_qr^1``, ``V_qr^2`` of one region at once (eq. 22-23).
+
+    Each piece is ``box ∩ {±g_q >= 0, ∓g_r >= 0}``: two rows and the box, so all of them go
+    through one batched vertex enumeration (:func:`graspregion.polytope.box_vertices`, in units of
+    the object's size), then the reduction rule of ``reduction="enumerate"``: rows active at
+    every vertex are implicit equalities, and a row is a facet when its active vertices span a
+    face of dimension ``dim - 1`` (affine dimensions by batched SVDs). When the distinct
+    hyperplanes are one, the region is that hyperplane within the box: one piece, ``q == r``.
+    """
+    n = len(lengths)
+    if len(distinct) == 1:
+        q = r = distinct
+        side = np.zeros(1, dtype=np.intp)
+    else:
+        pairs = np.array(list(itertools.combinations(distinct.tolist(), 2)), dtype=np.intp).reshape(-1, 2)
+        q = np.repeat(pairs[:, 0], 2)
+        r = np.repeat(pairs[:, 1], 2)
+        side = np.tile(np.array([1, 2], dtype=np.intp), len(pairs))
+    # side 1: -a_q . l <= c_q, a_r . l <= -c_r; side 2 the opposite; side 0: a_q . l = -c_q.
+    sign = np.where(side == 2, -1.0, 1.0)
+    rows = np.stack([-sign[:, None] * unit_A[:, q].T, sign[:, None] * unit_A[:, r].T], axis=1)  # (P, 2, n)
+    offsets = np.stack([sign * unit_b[q], -sign * unit_b[r]], axis=1)
+    if len(distinct) == 1:
+        rows[:, 0], rows[:, 1] = unit_A[:, q].T, -unit_A[:, q].T
+        offsets[:, 0], offsets[:, 1] = -unit_b[q], unit_b[q]
+    P = len(q)
+    box = np.ascontiguousarray(np.broadcast_to(lengths / scale, (P, n)))
+    found = distinct_box_vertices(*box_vertices(rows, offsets / scale, box), rows, offsets / scale, box)
+    count = found.counts
+    V = max(int(count.max(initial=0)), 1)
+    X = np.zeros((P, V, n))
+    member = np.zeros((P, V), dtype=bool)
+    X[found.owner, found.slot] = found.X * scale
+    member[found.owner, found.slot] = True
+    snapped = _snap(X, lengths, VERTEX_RTOL * scale)
+    all_rows = np.concatenate(
+        [rows, np.broadcast_to(-np.eye(n), (P, n, n)), np.broadcast_to(np.eye(n), (P, n, n))], axis=1
+    )
+    all_offsets = np.concatenate([offsets, np.zeros((P, n)), np.broadcast_to(lengths, (P, n))], axis=1)
+    # The reduction of polytope_from_halfspaces(reduction="enumerate"), on the unsnapped vertices.
+    slack = np.abs(all_offsets[:, None, :] - np.einsum("pvd,prd->pvr", X, all_rows))  # (P, V, m)
+    slack = np.where(member[..., None], slack, 0.0)
+    vertex_tol = VERTEX_RTOL * scale
+    dim = affine_dimensions(X, member, vertex_tol)
+    active = (slack <= vertex_tol) & member[..., None]
+    implicit = np.all(np.where(member[..., None], slack <= IMPLICIT_RTOL * scale, True), axis=1) & (dim < n)[:, None]
+    m = all_rows.shape[1]
+    face_dims = affine_dimensions(
+        np.repeat(X, m, axis=0), active.transpose(0, 2, 1).reshape(P * m, V), vertex_tol
+    ).reshape(P, m)
+    facets = active.any(axis=1) & ~implicit & (face_dims == dim[:, None] - 1)
+    keep = count > 0
+    vertices = np.where(member[..., None], snapped, np.nan)
+    Vmax = int(count[keep].max(initial=0))
+    return _PieceSet(
+        q[keep],
+        r[keep],
+        side[keep],
+        vertices[keep][:, :Vmax],
+        count[keep],
+        all_rows[keep],
+        all_offsets[keep],
+        (implicit | facets)[keep],
+    )
+
+
+def _reproduces(A: NDArray[np.float64], b: NDArray[np.float64], vertices: NDArray[np.float64], scale: float) -> bool:
+    """Whether the kept rows cut out the same polytope: the same vertices, within ``VERTEX_RTOL``."""
+    return same_points(vertices_of(A, b, scale), vertices, VERTEX_RTOL * scale)
+
+
+def _snap(vertices: NDArray[np.float64], lengths: NDArray[np.float64], near: float) -> NDArray[np.float64]:
+    """Vertices within ``near`` of a box face are put exactly on it (linear solves leave ~1e-14)."""
+    snapped = np.clip(vertices, 0.0, lengths)
+    snapped = np.where(snapped <= near, 0.0, snapped)
+    return np.where(snapped >= lengths - near, lengths, snapped)
 
 
 def _readonly(values: ArrayLike) -> NDArray[np.float64]:

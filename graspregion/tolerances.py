@@ -16,6 +16,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "REFINE_CONDITION",
+    "CONDITION_MAX",
+    "INCIDENCE_CLEAR_RTOL",
+    "INCIDENCE_TIGHT_RTOL",
+    "HEIGHT_RTOL",
+    "IMPLIED_RTOL",
     "CLOSURE_MARGIN_RTOL",
     "DIRECTION_TOL",
     "DISPLAY_RTOL",
@@ -55,6 +61,13 @@ FORCE_RTOL = 1e-6
 MU_MAX = 1e6
 FLAT_RTOL = 1e-4
 DISPLAY_RTOL = 1e-5
+
+IMPLIED_RTOL = 1e-12
+HEIGHT_RTOL = 1e-6
+INCIDENCE_TIGHT_RTOL = 1e-12
+INCIDENCE_CLEAR_RTOL = 1e-9
+CONDITION_MAX = 1e10
+REFINE_CONDITION = 100.0
 
 SAME_DIRECTION_ATOL = 1e-12
 SINGULAR_RTOL = 1e-10
@@ -163,6 +176,45 @@ TOLERANCES: tuple[Tolerance, ...] = (
         _SIZE,
         "the command line rounds printed box corners to this, so that a corner 2e-8 from an edge's end "
         "prints as the end",
+    ),
+    Tolerance(
+        "IMPLIED_RTOL",
+        IMPLIED_RTOL,
+        _SIZE,
+        "a row of a failing set is dropped as implied by another when its largest value over the box and "
+        "that row is below its offset by more than this (graspregion.volume)",
+    ),
+    Tolerance(
+        "HEIGHT_RTOL",
+        HEIGHT_RTOL,
+        _SIZE,
+        "when slicing a failing set, a system solution within this of every constraint counts as a possible "
+        "vertex height; an extra breakpoint costs time, never accuracy",
+    ),
+    Tolerance(
+        "INCIDENCE_TIGHT_RTOL",
+        INCIDENCE_TIGHT_RTOL,
+        _SIZE,
+        "in the volume triangulation (4 or more fingers), a vertex within this of a constraint is on it ...",
+    ),
+    Tolerance(
+        "INCIDENCE_CLEAR_RTOL",
+        INCIDENCE_CLEAR_RTOL,
+        _SIZE,
+        "... and one beyond this is off it; a failing set with a slack in between is sliced instead",
+    ),
+    Tolerance(
+        "CONDITION_MAX",
+        CONDITION_MAX,
+        "(a condition number)",
+        "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a failing "
+        "set with a worse one that may be a vertex is sliced instead of triangulated",
+    ),
+    Tolerance(
+        "REFINE_CONDITION",
+        REFINE_CONDITION,
+        "(a condition number)",
+        "vertex systems worse conditioned than this are refined with double-double residuals",
     ),
     Tolerance(
         "SAME_DIRECTION_ATOL",

@@ -309,8 +309,11 @@ def test_ctrl_c_exits_cleanly_and_leaves_no_partial_file(tmp_path):
 
 
 def test_cli_reports_solver_failures_with_exit_1(tmp_path):
-    """A pinned solver that fails is an internal failure: exit 1, one line naming it."""
-    result = run("analyze", PAPER_FILE, "--fingers", "3", "--lp-solver", "proxqp")
+    """A pinned solver that fails is an internal failure: exit 1, one line naming it.
+
+    (The pieces in the JSON are reduced by LP when an LP solver is named; ProxQP fails there.)
+    """
+    result = run("analyze", PAPER_FILE, "--fingers", "3", "--lp-solver", "proxqp", "--json", tmp_path / "out.json")
     if "proxqp" not in gr.available_lp_solvers():
         pytest.skip("proxqp not installed")
     assert result.returncode == 1, result.stderr

@@ -20,6 +20,8 @@ reading it. Each module holds one topic:
     Force closure by a strict-positivity LP and by a convex hull; Nguyen's two-finger criterion.
 :mod:`oracles.quality`
     Ferrari-Canny epsilons by facet enumeration, support functions and facet normals.
+:mod:`oracles.exact`
+    Region and polytope volumes in exact rational arithmetic (fractions), small cases only.
 :mod:`oracles.grids`
     Brute force over grids: largest boxes of graspable placements, best grid placements.
 
@@ -53,6 +55,7 @@ from .equilibrium import (
     in_box,
     origin_in_hull_of_directions,
 )
+from .exact import exact_polytope_volume, exact_region_volume
 from .forces import equilibrium_residuals, gravity_wrench, in_cone, reference_force_cone, reference_min_norm_forces
 from .geometry import (
     contact_points,
@@ -92,6 +95,8 @@ from .quality import (
 )
 
 __all__ = [
+    "exact_polytope_volume",
+    "exact_region_volume",
     "CONVEX_PENTAGON",
     "NONCONVEX_HEXAGON",
     "PAPER_CW_VERTICES",

@@ -1,0 +1,895 @@
+"""Exact volumes of the failing sets, for one region or many at once (paper eq. 24).
+
+A region's volume is ``prod(L) - vol(P+) - vol(P-)`` (:attr:`graspregion.region.Region.volume`),
+where ``P+`` and ``P-`` are the placements at which every boundary function has one strict sign.
+Every boundary function is monotone along every edge, with one sign ``s`` for the whole polygon
+(``s A[i, j] >= 0``), so both failing sets become, after ``l -> L - l`` for one of them, sets of
+one kind,
+
+    D = {y in [0, L] : a_j . y <= c_j},   a_j >= 0,
+
+down-closed: non-empty exactly when every ``c_j >= 0``, and then the corner ``0`` is a vertex.
+
+1. *Pruning, exact and cheap.* ``c_j < 0`` for some ``j``: ``D`` is empty. ``c_j >= a_j . L``:
+   the row never cuts the box and is dropped; when none is left ``D`` is the box. A row is then
+   dropped when another row ``k`` already implies it within the box: the maximum of ``a_j . y``
+   over ``box ∩ {a_k . y <= c_k}`` is a fractional knapsack, solved in closed form by LP duality,
+   and ``j`` goes when that maximum is below ``c_j`` by ``IMPLIED_RTOL`` (size units), or when it
+   repeats ``k``. Strict implication cannot be mutual, so no needed row is ever dropped. This
+   leaves the one to three rows that matter in most failing sets.
+2. *Up to 3 dimensions: slicing.* ``vol_d(D) = integral of vol_(d-1)(D ∩ {y_d = t}) dt``. Between
+   consecutive vertex heights the slice volume is a polynomial of degree ``d - 1`` in ``t``, so
+   Gauss-Legendre quadrature with ``ceil(d / 2)`` nodes per segment is exact there, recursing down
+   to intervals in closed form. No decision depends on a tolerance except which system solutions
+   may be vertex heights, and an extra breakpoint costs time, never accuracy: the result is
+   continuous in the data, whatever the degeneracy.
+3. *4 or more dimensions: a pulling triangulation.* Vertices come from batched exact enumeration
+   (:func:`graspregion.polytope.box_vertices`), refined in double-double precision where their
+   systems are ill-conditioned so that incidences are exact; a face is the bit mask of the
+   vertices on it; the simplices ``(w_D, w_F1, ..., last vertex)`` of the complete chains of
+   faces, each pulled from its first vertex, triangulate ``D``. Pulling from the corner ``0``
+   skips its lower box faces at once. A polytope with a decision rounding could flip (a slack
+   between ``INCIDENCE_TIGHT_RTOL`` and ``INCIDENCE_CLEAR_RTOL``, or a possible vertex from a
+   system with condition above ``CONDITION_MAX``) is sliced instead.
+
+No convex-hull code is called (no Qhull failure on flat sets) and nothing is sampled. Everything
+is computed in units of the object's size, so the answer is the same at every scale; only the
+final volume multiplies by ``prod(L)``.
+
+Why not tolerance-based vertex incidence everywhere: at small ``mu`` the failing sets have
+clusters of distinct vertices about 1e-9 of the size apart, and a triangulation whose incidences
+are decided within ``VERTEX_RTOL`` was off by up to 20% of the box there (found against exact
+rational arithmetic, ``tests/oracles/exact.py``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import sys
+from functools import cache
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .exceptions import InvalidInput
+from .polytope import BoxVertices, box_systems, solve_small
+from .tolerances import (
+    CONDITION_MAX,
+    HEIGHT_RTOL,
+    IMPLIED_RTOL,
+    INCIDENCE_CLEAR_RTOL,
+    INCIDENCE_TIGHT_RTOL,
+    REFINE_CONDITION,
+    SAME_DIRECTION_ATOL,
+    SIGN_RTOL,
+    VOLUME_ZERO_RTOL,
+)
+
+__all__ = [
+    "failing_volumes",
+    "polytope_volumes",
+    "region_fill_fraction",
+    "region_volume",
+    "region_volumes",
+    "representable_box_volume",
+    "scaled_volume",
+    "slice_volumes",
+]
+
+#: Working-set budget for one block of arrays (bytes): bounds peak memory whatever ``K`` is.
+_BLOCK_BYTES = 48 << 20
+
+
+# ============================================================================ volumes
+def region_volumes(
+    A: ArrayLike,
+    b: ArrayLike,
+    mask: ArrayLike,
+    lengths: ArrayLike,
+    scale: ArrayLike,
+    *,
+    fractions: bool = False,
+) -> NDArray[np.float64]:
+    """Exact region volumes ``prod(L) - vol(P+) - vol(P-)`` of many candidates (eq. 24).
+
+    Parameters
+    ----------
+    A, b
+        ``(K, n, Jmax)`` and ``(K, Jmax)`` hyperplanes, padded (:func:`batched_hyperplanes`).
+        Every valid entry of ``A`` has one sign per candidate (as for any polygon's candidates).
+    mask
+        ``(K, Jmax)`` bool, the valid columns.
+    lengths
+        ``(K, n)`` edge lengths ``L``.
+    scale
+        The object's size (scalar or ``(K,)``): lengths are compared in its units.
+    fractions
+        Return ``volume / prod(L)`` instead of the volume (no overflow at extreme scales).
+
+    Returns
+    -------
+    ``(K,)`` volumes (or fill fractions); 0 where below ``VOLUME_ZERO_RTOL`` of the box, and
+    for candidates without hyperplanes.
+
+    Raises
+    ------
+    ValueError
+        When a candidate's ``A`` has entries of both signs (not a polygon's hyperplanes).
+    """
+    lower, upper, box = failing_volumes(A, b, mask, lengths, scale)
+    fraction = 1.0 - (lower + upper)
+    J = np.asarray(mask, dtype=bool).sum(axis=1)
+    fraction = np.where((fraction <= VOLUME_ZERO_RTOL) | (J == 0), 0.0, fraction)
+    if fractions:
+        return fraction
+    return fraction * box
+
+
+def failing_volumes(
+    A: ArrayLike, b: ArrayLike, mask: ArrayLike, lengths: ArrayLike, scale: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Volumes of the two failing sets as fractions of the box, and the box volume.
+
+    Returns
+    -------
+    ``(down, up, box)``: ``down[k]`` is ``vol{s g_j <= 0 for all j} / prod(L)``, ``up[k]`` is
+    ``vol{s g_j >= 0 for all j} / prod(L)`` (``s`` the orientation sign), ``box = prod(L)``.
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float)
+    mask = np.asarray(mask, dtype=bool)
+    lengths = np.asarray(lengths, dtype=float)
+    K, n, Jm = A.shape
+    scale = np.broadcast_to(np.asarray(scale, dtype=float), (K,))
+    with np.errstate(over="ignore"):  # prod(L) overflows beyond ~1e308, as Region.box_volume does
+        box = np.prod(lengths, axis=1)
+    down = np.zeros(K)
+    up = np.zeros(K)
+    if K == 0 or Jm == 0:
+        return down, up, box
+    a, c_down, c_up, L = _down_closed_frame(A, b, mask, lengths, scale)
+    rows = np.concatenate([a, a])
+    offsets = np.concatenate([c_down, c_up])
+    valid = np.concatenate([mask, mask])
+    boxes = np.concatenate([L, L])
+    frac = _down_closed_fractions(rows, offsets, valid, boxes)
+    down[:] = frac[:K]
+    up[:] = frac[K:]
+    return down, up, box
+
+
+def _down_closed_frame(
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    mask: NDArray[np.bool_],
+    lengths: NDArray[np.float64],
+    scale: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Unit rows ``a >= 0`` (``(K, Jm, n)``), offsets of both failing sets, and ``L`` in size units.
+
+    With ``G_j = s g_j = a_j . l + s b_j`` nondecreasing: ``{G <= 0} = {a . l <= -s b}`` and
+    ``{G >= 0}`` is, in ``y = L - l``, ``{a . y <= a . L + s b}``.
+    """
+    At = np.where(mask[:, None, :], A, 0.0).transpose(0, 2, 1)  # (K, Jm, n)
+    total = At.sum(axis=(1, 2))
+    s = np.where(total < 0, -1.0, 1.0)
+    a = s[:, None, None] * At
+    norms = np.linalg.norm(a, axis=2)
+    biggest = np.max(np.abs(a), axis=(1, 2), keepdims=True)
+    if np.any(a < -SIGN_RTOL * biggest):
+        raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+    a = np.maximum(a, 0.0)
+    good = mask & (norms > 0)
+    safe = np.where(good, norms, 1.0)
+    a = np.where(good[:, :, None], a / safe[:, :, None], 0.0)
+    L = lengths / scale[:, None]
+    sb = np.where(good, s[:, None] * b / (safe * scale[:, None]), 0.0)
+    c_down = -sb
+    c_up = np.einsum("kjn,kn->kj", a, L) + sb
+    return a, c_down, c_up, L
+
+
+def _down_closed_fractions(
+    a: NDArray[np.float64], c: NDArray[np.float64], valid: NDArray[np.bool_], L: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """``vol{y in [0, L] : a_j . y <= c_j (valid j)} / prod(L)`` for ``(P, Jm, n)`` rows ``a >= 0``."""
+    reach = np.einsum("pjn,pn->pj", a, L)
+    empty = np.any(valid & (c < 0), axis=1)
+    cuts = valid & (c < reach) & ~empty[:, None]
+    frac = np.where(empty, 0.0, 1.0)
+    cutting = cuts.sum(axis=1)
+    for count in np.unique(cutting[cutting > 0]).tolist():
+        group = np.flatnonzero(cutting == count)
+        rows, offs = _first_rows(a[group], c[group], cuts[group], count)
+        kept = _drop_implied(rows, offs, L[group])
+        h = kept.sum(axis=1)
+        for size in np.unique(h).tolist():
+            sub = np.flatnonzero(h == size)
+            sub_rows, sub_offs = _first_rows(rows[sub], offs[sub], kept[sub], size)
+            boxes = L[group[sub]]
+            frac[group[sub]] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
+    return frac
+
+
+def _first_rows(
+    a: NDArray[np.float64], c: NDArray[np.float64], keep: NDArray[np.bool_], count: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The ``count`` kept rows of each polytope (every polytope keeps exactly ``count``), in order."""
+    index = np.argsort(~keep, axis=1, kind="stable")[:, :count]
+    return np.take_along_axis(a, index[:, :, None], axis=1), np.take_along_axis(c, index, axis=1)
+
+
+def _drop_implied(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Which of the ``h`` cutting rows (``(N, h, n)``, ``a >= 0``, ``c >= 0``) are still needed.
+
+    Row ``j`` is implied by row ``k`` when ``max{a_j . y : 0 <= y <= L, a_k . y <= c_k} < c_j``.
+    That LP is a fractional knapsack; by duality its optimum is
+    ``min over lambda >= 0 of lambda c_k + sum_i L_i max(0, a_ji - lambda a_ki)``, a convex
+    piecewise-linear function whose minimum is at ``0`` or at a breakpoint ``a_ji / a_ki``.
+    """
+    N, h, n = a.shape
+    if h == 1:
+        return np.ones((N, 1), dtype=bool)
+    aj = a[:, :, None, :]  # value rows j
+    ak = a[:, None, :, :]  # weight rows k
+    with np.errstate(divide="ignore", invalid="ignore"):
+        breaks = np.where(ak > 0, aj / np.where(ak > 0, ak, 1.0), 0.0)
+    lam = np.concatenate([np.zeros((N, h, h, 1)), breaks], axis=3)  # (N, j, k, n + 1)
+    excess = aj[:, :, :, None, :] - lam[..., None] * ak[:, :, :, None, :]
+    dual = lam * c[:, None, :, None] + np.sum(L[:, None, None, None, :] * np.maximum(excess, 0.0), axis=4)
+    best = dual.min(axis=3)  # (N, j, k)
+    implied = best < c[:, :, None] - IMPLIED_RTOL
+    same = np.max(np.abs(aj - ak), axis=3) <= SAME_DIRECTION_ATOL
+    repeat = same & (np.abs(c[:, None, :] - c[:, :, None]) <= IMPLIED_RTOL)
+    beaten = (implied | repeat) & ~np.eye(h, dtype=bool)[None]  # [p, j, k]: k makes j redundant
+    # A row goes only when a row that nothing beats makes it redundant: every dropped row is
+    # then implied by a kept one, whatever rounding does to the pairwise tests (a cycle of
+    # mutual "implications" keeps all its rows). Implication is transitive, so a row beaten
+    # through a chain is also beaten by the chain's unbeaten end.
+    unbeaten = ~beaten.any(axis=2)
+    return ~np.any(beaten & unbeaten[:, None, :], axis=2)
+
+
+def _masks(vertices: BoxVertices, N: int) -> tuple[NDArray[np.uint64], NDArray[np.uint64]]:
+    """Bit masks of the vertices on each constraint (``(N, m, W)``) and of all vertices (``(N, W)``)."""
+    m = vertices.active.shape[1]
+    W = max(1, -(-int(vertices.counts.max(initial=0)) // 64))
+    word = vertices.slot // 64
+    bit = np.left_shift(np.uint64(1), (vertices.slot % 64).astype(np.uint64))
+    everything = np.zeros(N * W, dtype=np.uint64)
+    np.bitwise_or.at(everything, vertices.owner * W + word, bit)
+    g, r = np.nonzero(vertices.active)
+    incidence = np.zeros(N * m * W, dtype=np.uint64)
+    np.bitwise_or.at(incidence, (vertices.owner[g] * m + r) * W + word[g], bit[g])
+    return incidence.reshape(N, m, W), everything.reshape(N, W)
+
+
+def _lowest_bit(words: NDArray[np.uint64]) -> NDArray[np.intp]:
+    """Index of the lowest set bit of each multiword mask (``(..., W)``, non-zero)."""
+    W = words.shape[-1]
+    if W == 1:
+        w = words[..., 0]
+        return np.bitwise_count((w & (~w + np.uint64(1))) - np.uint64(1)).astype(np.intp)
+    first = np.argmax(words != 0, axis=-1)
+    w = np.take_along_axis(words, first[..., None], axis=-1)[..., 0]
+    return 64 * first + np.bitwise_count((w & (~w + np.uint64(1))) - np.uint64(1)).astype(np.intp)
+
+
+def _has_bit(words: NDArray[np.uint64], index: NDArray[np.intp]) -> NDArray[np.bool_]:
+    """Whether bit ``index`` (broadcast over the leading axes) is set in ``words`` (``(..., W)``)."""
+    if words.shape[-1] == 1:
+        word = words[..., 0]
+    else:
+        word = np.take_along_axis(words, np.broadcast_to((index // 64)[..., None], words.shape[:-1] + (1,)), axis=-1)[
+            ..., 0
+        ]
+    return ((word >> (index % 64).astype(np.uint64)) & np.uint64(1)).astype(bool)
+
+
+def _popcount(words: NDArray[np.uint64]) -> NDArray[np.intp]:
+    if words.shape[-1] == 1:
+        return np.bitwise_count(words[..., 0]).astype(np.intp)
+    return np.bitwise_count(words).sum(axis=-1, dtype=np.intp)
+
+
+def _distinct_children(
+    children: NDArray[np.uint64], ok: NDArray[np.bool_]
+) -> tuple[NDArray[np.intp], NDArray[np.uint64]]:
+    """Parent index and mask of each distinct valid child (``children`` is ``(F, m, W)``)."""
+    F, m, W = children.shape
+    if W == 1:
+        masks = np.where(ok, children[..., 0], np.uint64(0))
+        masks = np.sort(masks, axis=1)
+        first = masks != 0
+        first[:, 1:] &= masks[:, 1:] != masks[:, :-1]
+        parent, slot = np.nonzero(first)
+        return parent, masks[parent, slot][:, None]
+    same = np.all(children[:, :, None, :] == children[:, None, :, :], axis=3)
+    same &= ok[:, None, :] & np.tril(np.ones((m, m), dtype=bool), -1)[None]
+    first = ok & ~same.any(axis=2)
+    parent, slot = np.nonzero(first)
+    return parent, children[parent, slot]
+
+
+def _pulling_volumes(vertices: BoxVertices, N: int, n: int) -> NDArray[np.float64]:
+    """Volumes of ``N`` polytopes from their vertices and incidences: the pulling triangulation.
+
+    One level of faces at a time: a face is a vertex mask with its chain of pulled vertices;
+    its children are its intersections with the constraints that leave out its pulled (first)
+    vertex, with at least ``n - level + 1`` vertices (fewer cannot span a face of that
+    dimension, and would only add flat simplices), each distinct mask once.
+    """
+    inc, everything = _masks(vertices, N)
+    faces_poly = np.flatnonzero(vertices.counts > 0)
+    masks = everything[faces_poly]  # (F, W)
+    pulled = _lowest_bit(masks)
+    chain = pulled[:, None]
+    count = _popcount(masks)
+    for level in range(1, n):
+        children = masks[:, None, :] & inc[faces_poly]  # (F, m, W)
+        sizes = _popcount(children)
+        ok = (sizes >= n - level + 1) & (sizes < count[:, None]) & ~_has_bit(children, pulled[:, None])
+        parent, masks = _distinct_children(children, ok)
+        faces_poly = faces_poly[parent]
+        pulled = _lowest_bit(masks)
+        chain = np.column_stack([chain[parent], pulled])
+        count = _popcount(masks)
+    # Edges: the last vertex is the one that is not pulled (a true edge has exactly two).
+    parent = np.arange(len(masks))
+    rest = masks.copy()
+    rows = np.arange(len(masks))
+    rest[rows, pulled // 64] &= ~np.left_shift(np.uint64(1), (pulled % 64).astype(np.uint64))
+    odd = np.flatnonzero(count > 2)
+    if len(odd):
+        # Rounding left a third vertex on an edge: split it by the constraints, as above.
+        children = masks[odd][:, None, :] & inc[faces_poly[odd]]
+        sizes = _popcount(children)
+        ok = (sizes >= 1) & (sizes < count[odd][:, None]) & ~_has_bit(children, pulled[odd][:, None])
+        sub_parent, sub_masks = _distinct_children(children, ok)
+        regular = np.flatnonzero(count <= 2)
+        parent = np.concatenate([regular, odd[sub_parent]])
+        rest = np.concatenate([rest[regular], sub_masks])
+    alive = _popcount(rest) > 0
+    parent, rest = parent[alive], rest[alive]
+    simplices = np.column_stack([chain[parent], _lowest_bit(rest)])  # (S, n + 1)
+    poly = faces_poly[parent]
+    corners = vertices.X[vertices.first[poly][:, None] + simplices]  # (S, n + 1, n)
+    edges = corners[:, 1:, :] - corners[:, :1, :]
+    return np.bincount(poly, weights=np.abs(_det(edges)), minlength=N) / math.factorial(n)
+
+
+def _det(M: NDArray[np.float64]) -> NDArray[np.float64]:
+    n = M.shape[-1]
+    if n == 1:
+        return M[..., 0, 0]
+    if n == 2:
+        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+    if n == 3:
+        return (
+            M[..., 0, 0] * (M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1])
+            + M[..., 0, 1] * (M[..., 1, 2] * M[..., 2, 0] - M[..., 1, 0] * M[..., 2, 2])
+            + M[..., 0, 2] * (M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0])
+        )
+    return np.linalg.det(M)
+
+
+#: Gauss-Legendre nodes and weights on [0, 1], by number of points.
+_GAUSS = {
+    1: (np.array([0.5]), np.array([1.0])),
+    2: (np.array([0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0)]), np.array([0.5, 0.5])),
+    3: (
+        np.array([0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6)]),
+        np.array([5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0]),
+    ),
+}
+
+
+def _heights(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Sorted last coordinates of the possible vertices of ``N`` polytopes, with ``0`` and ``L_d``.
+
+    Every regular system whose free coordinates include the last one contributes its
+    solution's last coordinate when the solution nearly meets every constraint (generous
+    allowance: an extra breakpoint is harmless, a missing one is not). Unused slots hold 0.
+    """
+    N, h, d = a.shape
+    at = a.transpose(0, 2, 1)
+    out = [np.zeros((N, 1)), L[:, -1:]]
+    for free, fixed, top, rows in box_systems(d, h):
+        T, k = free.shape
+        if k == 0:
+            continue
+        keep = free[:, -1] == d - 1  # the last coordinate is free
+        if not keep.any():
+            continue
+        free, fixed, top, rows = free[keep], fixed[keep], top[keep], rows[keep]
+        T = len(free)
+        values = top[None] * L[:, fixed]
+        M = a[:, rows[:, :, None], free[:, None, :]]
+        fixed_part = a[:, rows[:, :, None], fixed[:, None, :]]
+        rhs = c[:, rows] - np.einsum("ntkf,ntf->ntk", fixed_part, values)
+        x, regular, condition = _solve_any(M, rhs)
+        y = np.empty((N, T, d))
+        t_index = np.arange(T)[:, None]
+        y[:, t_index, fixed] = values
+        y[:, t_index, free] = x
+        allowance = HEIGHT_RTOL + 1e-14 * condition
+        slack = np.concatenate([y, L[:, None, :] - y, c[:, None, :] - np.matmul(y, at)], axis=2)
+        ok = regular & (slack.min(axis=2) >= -allowance)
+        out.append(np.where(ok, np.clip(x[..., -1], 0.0, L[:, -1:]), 0.0))
+    return np.sort(np.concatenate(out, axis=1), axis=1)
+
+
+def _solve_any(
+    M: NDArray[np.float64], r: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """:func:`solve_small` accepting every nonsingular system, with a condition estimate.
+
+    The estimate is ``prod(row norms) / |det M|`` (``>= 1``); a system is singular only when
+    its determinant underflows to nothing against its rows.
+    """
+    k = M.shape[-1]
+    rows = np.prod(np.sqrt(np.sum(M * M, axis=-1)), axis=-1)
+    det = _det(M)
+    regular = np.abs(det) > 1e-300 + 1e-15 * rows
+    safe_det = np.where(regular, det, 1.0)
+    x: NDArray[np.float64]
+    if k <= 3:
+        x, _ = solve_small(np.where(regular[..., None, None], M, np.eye(k)), r)
+    else:
+        x = np.asarray(
+            np.linalg.solve(np.where(regular[..., None, None], M, np.eye(k)), r[..., None])[..., 0], dtype=np.float64
+        )
+    condition = np.where(regular, rows / np.abs(safe_det), np.inf)
+    return x, regular, condition
+
+
+def _interval_lengths(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Length of ``{y in [0, L] : a_j y <= c_j}`` for ``(N, h, 1)`` rows: exact, in closed form."""
+    a1 = a[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = c / a1
+    upper = np.minimum(L[:, 0], np.min(np.where(a1 > 0, ratio, np.inf), axis=1))
+    lower = np.maximum(0.0, np.max(np.where(a1 < 0, ratio, -np.inf), axis=1))
+    possible = np.all((a1 != 0) | (c >= 0), axis=1)
+    return np.where(possible, np.maximum(upper - lower, 0.0), 0.0)
+
+
+def slice_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.float64]:
+    """Exact volumes of ``N`` polytopes ``{y in [0, L] : a_j . y <= c_j}`` by slicing.
+
+    ``vol_d(D) = integral over t of vol_(d-1)(D ∩ {y_d = t})``. Between two consecutive vertex
+    heights the slice volume is a polynomial of degree ``d - 1`` in ``t``, so Gauss-Legendre
+    quadrature with ``ceil(d / 2)`` nodes per segment is exact there; the slices at the nodes
+    are polytopes one dimension lower, down to intervals (closed form). Nothing is decided by a
+    tolerance except which system solutions may be vertices, and there an extra breakpoint
+    costs time, never accuracy: the result is continuous in the data, whatever the degeneracy
+    (coincident or nearly coincident rows, flat sets, single points).
+
+    Parameters
+    ----------
+    a, c, L
+        ``(N, h, d)`` rows (any signs), ``(N, h)`` offsets and ``(N, d)`` box lengths, in
+        units of the object's size.
+
+    Returns
+    -------
+    ``(N,)`` volumes.
+    """
+    a = np.asarray(a, dtype=float)
+    c = np.asarray(c, dtype=float)
+    L = np.asarray(L, dtype=float)
+    N, h, d = a.shape
+    if N == 0:
+        return np.zeros(0)
+    if d == 1:
+        return _interval_lengths(a, c, L)
+    out = np.zeros(N)
+    # Blocks bound the sub-problems' memory.
+    systems = sum(len(t[0]) for t in box_systems(d, h))
+    block = max(1, _BLOCK_BYTES // (8 * (systems + 4) * (2 * d + h + 4) * max(1, d - 1)))
+    nodes, weights = _GAUSS[(d + 1) // 2]
+    for start in range(0, N, block):
+        sl = slice(start, start + block)
+        heights = _heights(a[sl], c[sl], L[sl])
+        width = np.diff(heights, axis=1)  # (n, B - 1)
+        poly, segment = np.nonzero(width > 0)
+        if not len(poly):
+            continue
+        t = heights[poly, segment][:, None] + width[poly, segment][:, None] * nodes  # (S, g)
+        w = width[poly, segment][:, None] * weights
+        owner = np.repeat(poly, len(nodes))
+        sub_c = c[sl][owner] - a[sl][owner, :, d - 1] * t.reshape(-1)[:, None]
+        sub_v = polytope_volumes(a[sl][owner, :, : d - 1], sub_c, L[sl][owner, : d - 1])
+        out[start : start + len(heights)] = np.bincount(owner, weights=w.reshape(-1) * sub_v, minlength=len(heights))
+    return out
+
+
+def _two_sum(x: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``x + y`` as an unevaluated pair ``s + e`` (Knuth's TwoSum, exact)."""
+    s = x + y
+    z = s - x
+    return s, (x - (s - z)) + (y - z)
+
+
+def _two_prod(x: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``x * y`` as ``p + e`` (Dekker's TwoProduct with Veltkamp splitting, exact for |x|, |y| << 1e150)."""
+    p = x * y
+    t = 134217729.0 * x
+    xh = t - (t - x)
+    xl = x - xh
+    t = 134217729.0 * y
+    yh = t - (t - y)
+    yl = y - yh
+    return p, ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
+
+
+def _refine(
+    rows: NDArray[np.float64],
+    offsets: NDArray[np.float64],
+    y: NDArray[np.float64],
+    free: NDArray[np.intp],
+    M: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Iterative refinement of system solutions with residuals in double-double precision.
+
+    ``rows`` ``(S, k, n)``, ``offsets`` ``(S, k)``: the system's constraints; ``y`` ``(S, n)``
+    the points (fixed coordinates exact); ``free`` ``(S, k)``; ``M`` ``(S, k, k)`` the rows on
+    the free coordinates. Each step solves ``M d = c - rows . y`` with the residual computed
+    (nearly) exactly from the original data, so the error shrinks by about ``condition * 1e-16``
+    per step: two steps give the vertex to rounding for any condition up to ~1e12.
+    """
+    S, k, n = rows.shape
+    index = np.arange(S)[:, None]
+    for _ in range(2):
+        total, error = offsets.copy(), np.zeros((S, k))
+        for j in range(n):
+            p, pe = _two_prod(rows[:, :, j], y[:, j][:, None])
+            total, se = _two_sum(total, -p)
+            error += se - pe
+        step, _ = (
+            solve_small(M, total + error) if k <= 3 else (np.linalg.solve(M, (total + error)[..., None])[..., 0], None)
+        )
+        y[index, free] += step
+    return y
+
+
+def _classified_vertices(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_], NDArray[np.bool_]]:
+    """Vertices with exact incidences, or a flag that the decisions are not clear-cut.
+
+    Returns the feasible solutions ``(Q, n)``, their polytope ``(Q,)``, the constraints each
+    is on (``(Q, m)``: ``y_i >= 0``, ``y_i <= L_i``, then the rows) and ``(N,)`` flags.
+    """
+    N, h, n = a.shape
+    at = a.transpose(0, 2, 1)
+    flag = np.zeros(N, dtype=bool)
+    points, owners, tights = [], [], []
+    for free, fixed, top, rows in box_systems(n, h):
+        T, k = free.shape
+        values = top[None] * L[:, fixed]
+        y = np.empty((N, T, n))
+        t_index = np.arange(T)[:, None]
+        y[:, t_index, fixed] = values
+        if k == 0:
+            regular = np.ones((N, T), dtype=bool)
+            condition = np.ones((N, T))
+        else:
+            M = a[:, rows[:, :, None], free[:, None, :]]
+            fixed_part = a[:, rows[:, :, None], fixed[:, None, :]]
+            rhs = c[:, rows] - np.einsum("ntkf,ntf->ntk", fixed_part, values)
+            x, regular, condition = _solve_any(M, rhs)
+            y[:, t_index, free] = x
+        slack = np.concatenate([y, L[:, None, :] - y, c[:, None, :] - np.matmul(y, at)], axis=2)
+        lowest = slack.min(axis=2)
+        if k:
+            p, t = np.nonzero(
+                regular & (condition > REFINE_CONDITION) & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-13 * condition))
+            )
+            if len(p):
+                y[p, t] = _refine(a[p[:, None], rows[t]], c[p[:, None], rows[t]], y[p, t], free[t], M[p, t])
+                slack[p, t] = np.concatenate(
+                    [y[p, t], L[p] - y[p, t], c[p] - np.einsum("sd,shd->sh", y[p, t], a[p])], axis=1
+                )
+                lowest[p, t] = slack[p, t].min(axis=1)
+        good = regular & (condition <= CONDITION_MAX)
+        ill = regular & ~good & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-14 * condition))
+        near = good & (lowest >= -INCIDENCE_CLEAR_RTOL)
+        vague = near[..., None] & (np.abs(slack) > INCIDENCE_TIGHT_RTOL) & (np.abs(slack) < INCIDENCE_CLEAR_RTOL)
+        flag |= ill.any(axis=1) | vague.any(axis=(1, 2))
+        ok = good & (lowest >= -INCIDENCE_TIGHT_RTOL)
+        owner, system = np.nonzero(ok)
+        points.append(y[owner, system])
+        owners.append(owner)
+        tights.append(slack[owner, system] <= INCIDENCE_TIGHT_RTOL)
+    X = np.concatenate(points)
+    owner = np.concatenate(owners)
+    return np.clip(X, 0.0, L[owner]), owner, np.concatenate(tights), flag
+
+
+def _merged_by_incidence(
+    X: NDArray[np.float64], owner: NDArray[np.intp], tight: NDArray[np.bool_], N: int
+) -> BoxVertices:
+    """One vertex per (polytope, set of constraints it is on).
+
+    Repeats of a degenerate vertex (one per system through it) have the same exact incidences;
+    distinct vertices do not.
+    """
+    m = tight.shape[1]
+    words = -(-m // 64)
+    padded = np.zeros((len(X), words * 64), dtype=np.uint64)
+    padded[:, :m] = tight
+    keys = np.asarray(
+        np.sum(padded.reshape(len(X), words, 64) << np.arange(64, dtype=np.uint64), axis=2, dtype=np.uint64)
+    )
+    order = np.lexsort(tuple(keys[:, w] for w in range(words - 1, -1, -1)) + (owner,))
+    X, owner, keys, tight = X[order], owner[order], keys[order], tight[order]
+    repeat = np.zeros(len(X), dtype=bool)
+    if len(X) > 1:
+        repeat[1:] = (owner[1:] == owner[:-1]) & np.all(keys[1:] == keys[:-1], axis=1)
+    first_of = np.flatnonzero(~repeat)
+    X, owner, tight = X[first_of], owner[first_of], tight[first_of]
+    count = np.bincount(owner, minlength=N).astype(np.intp)
+    first = (np.cumsum(count) - count).astype(np.intp)
+    return BoxVertices(X, owner, first, count, np.arange(len(X)) - first[owner], tight)
+
+
+def polytope_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.float64]:
+    """Exact volumes of ``N`` polytopes ``{y in [0, L] : a_j . y <= c_j}`` with unit rows.
+
+    Slicing (:func:`slice_volumes`) in up to 3 dimensions; above, the pulling triangulation
+    on exact incidences, and slicing for the polytopes whose decisions are not clear-cut
+    (see ``CONDITION_MAX``).
+
+    Parameters
+    ----------
+    a
+        ``(N, h, n)`` unit rows, ``h >= 1``.
+    c
+        ``(N, h)`` offsets.
+    L
+        ``(N, n)`` box lengths, in units of the object's size.
+
+    Returns
+    -------
+    ``(N,)`` volumes (0 for empty or flat polytopes).
+    """
+    a = np.asarray(a, dtype=float)
+    c = np.asarray(c, dtype=float)
+    L = np.asarray(L, dtype=float)
+    N, h, n = a.shape
+    if n <= 3:
+        return slice_volumes(a, c, L)
+    out = np.zeros(N)
+    systems = sum(len(t[0]) for t in box_systems(n, h))
+    block = max(1, _BLOCK_BYTES // (8 * systems * (4 * n + 2 * h + 8)))
+    for start in range(0, N, block):
+        sl = slice(start, start + block)
+        count = len(a[sl])
+        X, owner, tight, flag = _classified_vertices(a[sl], c[sl], L[sl])
+        out[sl] = _pulling_volumes(_merged_by_incidence(X, owner, tight, count), count, n)
+        unclear = np.flatnonzero(flag)
+        if len(unclear):
+            out[start + unclear] = slice_volumes(a[sl][unclear], c[sl][unclear], L[sl][unclear])
+    return out
+
+
+# ============================================================================ one candidate
+def representable_box_volume(lengths: ArrayLike, scale: float) -> float:
+    """``prod(L)``, or an :class:`InvalidInput` saying why it cannot be represented as a float.
+
+    Edge lengths lie between ``EDGE_RTOL * scale`` and ``2 * scale``, so the partial products stay
+    within the range of the result: the product is exact to rounding whenever it is a normal float.
+    """
+    L = np.asarray(lengths, dtype=float)
+    with np.errstate(over="ignore", under="ignore"):
+        volume = float(np.prod(L))
+    if not math.isfinite(volume) or volume < sys.float_info.min:
+        exponent = float(np.sum(np.log10(L)))
+        raise InvalidInput(
+            f"the edge box's volume, about 1e{exponent:.0f} ({len(L)} edges of the object's size "
+            f"{scale:.3g}), is outside the range of a float; use fill_fraction, which is, or express "
+            "the coordinates in other units"
+        )
+    return volume
+
+
+def region_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: float) -> float:
+    """Exact ``volume / prod(L)`` of one region: the fast path for ``Region.fill_fraction``.
+
+    The same computation as :func:`region_volumes` (same pruning, vertices and slicing or
+    triangulation), arranged for one candidate: both failing sets go through the enumeration
+    together, padded to one number of rows (a padding row ``0 . y <= 1`` is never active and
+    makes its systems singular), and the implied-row test runs only when there are enough rows to
+    pay for it. Everything is in units of ``scale``, so the answer does not depend on it.
+
+    Parameters
+    ----------
+    A, b
+        ``(n, J)`` and ``(J,)`` hyperplanes of one candidate (one sign in ``A``).
+    lengths
+        ``(n,)`` edge lengths.
+    scale
+        The object's size.
+
+    Returns
+    -------
+    The fraction of the box that is graspable, 0 below ``VOLUME_ZERO_RTOL``.
+
+    Raises
+    ------
+    ValueError
+        When ``A`` has entries of both signs.
+    """
+    A = np.asarray(A, dtype=float)
+    n, J = A.shape
+    if J == 0:
+        return 0.0
+    s = -1.0 if A.sum() < 0.0 else 1.0
+    a = A.T * s
+    if a.min() < -SIGN_RTOL * np.abs(a).max():
+        raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+    np.maximum(a, 0.0, out=a)
+    norms = np.sqrt(np.einsum("jn,jn->j", a, a))
+    a /= norms[:, None]
+    Lu = np.asarray(lengths, dtype=float) / scale
+    sb = (s / scale) * np.asarray(b, dtype=float) / norms
+    reach = a @ Lu
+    sets = []
+    for c in (-sb, reach + sb):
+        if c.min() < 0.0:
+            continue  # empty
+        cut = c < reach
+        if not cut.any():
+            return 0.0  # every placement fails
+        sets.append((a[cut], c[cut]))
+    if not sets:
+        return 1.0
+    h = max(len(c) for _, c in sets)
+    rows = np.zeros((len(sets), h, n))
+    offs = np.ones((len(sets), h))
+    for i, (r, c) in enumerate(sets):
+        rows[i, : len(c)] = r
+        offs[i, : len(c)] = c
+    boxes = np.broadcast_to(Lu, (len(sets), n))
+    if h > _LEAN_ROWS.get(n, 1):
+        kept = _drop_implied(rows, offs, boxes)
+        h = int(kept.sum(axis=1).max())
+        index = np.argsort(~kept, axis=1, kind="stable")[:, :h]
+        rows = np.take_along_axis(rows, index[:, :, None], axis=1)
+        offs = np.where(np.take_along_axis(kept, index, axis=1), np.take_along_axis(offs, index, axis=1), 1.0)
+        rows *= np.take_along_axis(kept, index, axis=1)[:, :, None]
+    if n <= 3:
+        failing = _lean_down_closed_volumes(rows, offs, Lu).sum()
+    else:
+        failing = polytope_volumes(rows, offs, np.ascontiguousarray(boxes)).sum()
+    fraction = 1.0 - failing / np.prod(Lu)
+    return 0.0 if fraction <= VOLUME_ZERO_RTOL else float(fraction)
+
+
+def scaled_volume(units: float, scale: float, n: int) -> float:
+    """A volume computed in units of ``scale``, in length units: ``units * scale**n``, if representable."""
+    with np.errstate(over="ignore", under="ignore"):
+        volume = float(units) * float(scale) ** n
+    if units and (not math.isfinite(volume) or volume < sys.float_info.min):
+        raise InvalidInput(
+            f"a volume of about 1e{math.log10(units) + n * math.log10(scale):.0f} is outside the range of a "
+            "float; express the coordinates in other units"
+        )
+    return volume
+
+
+def region_volume(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: float) -> float:
+    """Exact volume of one region, ``fill fraction * prod(L)`` (:func:`region_fill_fraction`)."""
+    return region_fill_fraction(A, b, lengths, scale) * representable_box_volume(lengths, scale)
+
+
+#: Rows per failing set up to which :func:`region_volume` skips the implied-row test (below
+#: it, the test costs more than the systems it saves).
+_LEAN_ROWS = {2: 4, 3: 3}
+
+
+@cache
+def _lean_tables(n: int, h: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Constraint-index tables for :func:`_lean_down_closed_volumes` (``n`` = 2 or 3).
+
+    Constraints are numbered ``y_i >= 0`` (``i``), ``y_i <= L_i`` (``n + i``), rows (``2n + j``).
+    Returns the ``n``-subsets with the last coordinate free (their last coordinate is a
+    vertex height) and, for ``n = 3``, the pairs of constraints not on ``y_3`` (their lines
+    cross a slice ``y_3 = t`` at its possible vertices).
+    """
+    m = 2 * n + h
+    systems = [
+        s for s in itertools.combinations(range(m), n)
+        if not any(i in s and n + i in s for i in range(n)) and n - 1 not in s and 2 * n - 1 not in s
+    ]  # fmt: skip
+    # Pairs of a y_1 bound or a row with a row (two box faces, or a y_2 bound with anything,
+    # fix y_2 at an end of its range, already a breakpoint).
+    pairs = [(i, r) for i in (0, n) for r in range(2 * n, m)] + list(itertools.combinations(range(2 * n, m), 2))
+    tables = (np.array(systems, dtype=np.intp).reshape(-1, n), np.array(pairs, dtype=np.intp).reshape(-1, 2))
+    for t in tables:
+        t.setflags(write=False)
+    return tables
+
+
+def _lean_down_closed_volumes(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Volumes of a few down-closed polytopes (``a >= 0``, 2 or 3 dimensions, one box ``L``).
+
+    The slicing of :func:`slice_volumes`, arranged for few polytopes and few numpy calls:
+    the heights are the last coordinates of every regular system (no feasibility test: a
+    superset of the vertex heights is exact too); in 3 dimensions the slice at ``y_3 = t`` has
+    its possible vertices on the lines of pairs of constraints, at ``y_2 = alpha + beta t``;
+    the innermost lengths are ``min(L_1, min_j (c_j - ...) / a_j1)`` (down-closed sets).
+    """
+    N, h, n = a.shape
+    systems, pairs = _lean_tables(n, h)
+    R = np.empty((N, 2 * n + h, n))
+    R[:, :n] = -np.eye(n)
+    R[:, n : 2 * n] = np.eye(n)
+    R[:, 2 * n :] = a
+    o = np.empty((N, 2 * n + h))
+    o[:, :n] = 0.0
+    o[:, n : 2 * n] = L
+    o[:, 2 * n :] = c
+    M = R[:, systems]  # (N, T, n, n)
+    r = o[:, systems]  # (N, T, n)
+    # Cramer's rule for the last coordinate only: det(M with its last column replaced by r) /
+    # det(M), both expanded along that column with the same cofactors.
+    if n == 2:
+        cof = np.stack([M[..., 1, 0], -M[..., 0, 0]], axis=-1)
+    else:
+        i, j = [1, 2, 0], [2, 0, 1]
+        cof = M[..., i, 0] * M[..., j, 1] - M[..., i, 1] * M[..., j, 0]
+    det = np.einsum("nti,nti->nt", M[..., n - 1], cof)
+    regular = np.abs(det) > 1e-300
+    t = np.einsum("nti,nti->nt", r, cof) / np.where(regular, det, 1.0)
+    top = L[n - 1]
+    inside = regular & (t > 0.0) & (t < top)
+    S = int(inside.sum(axis=1).max()) + 1
+    # Distinct heights of each polytope, then padding with the top (zero-width segments).
+    heights = np.sort(np.where(inside, t, top), axis=1)[:, : S - 1]
+    heights = np.concatenate([np.zeros((N, 1)), heights, np.full((N, 1), top)], axis=1)
+    width = np.diff(heights, axis=1)  # (N, S)
+    a1 = a[..., 0]
+    positive = a1 > 0
+    every = bool(positive.all())
+    inv_a1 = np.where(positive, 1.0 / np.where(positive, a1, 1.0), 0.0)
+
+    def lengths(rem: NDArray[np.float64]) -> NDArray[np.float64]:
+        # rem (..., h): c_j minus the other coordinates' terms; length of y_1 in [0, L_1].
+        shape = (N,) + (1,) * (rem.ndim - 2) + (h,)
+        if every:
+            bound = rem * inv_a1.reshape(shape)
+        else:
+            bound = np.where(positive.reshape(shape), rem * inv_a1.reshape(shape), np.where(rem >= 0, np.inf, -np.inf))
+        return np.maximum(np.minimum(bound.min(axis=-1), L[0]), 0.0)
+
+    if n == 2:
+        mid = heights[:, :-1] + 0.5 * width  # (N, S): the length is linear on each segment
+        rem = c[:, None, :] - a[:, None, :, 1] * mid[..., None]
+        return np.sum(width * lengths(rem), axis=1)
+    nodes, weights = _GAUSS[2]
+    tn = heights[:, :-1, None] + width[..., None] * nodes  # (N, S, 2)
+    P = R[:, pairs][..., :2]  # (N, Q, 2, 2) rows on (y_1, y_2)
+    po = o[:, pairs]  # (N, Q, 2)
+    p3 = R[:, pairs][..., 2]  # (N, Q, 2)
+    det2 = P[..., 0, 0] * P[..., 1, 1] - P[..., 0, 1] * P[..., 1, 0]
+    ok2 = np.abs(det2) > 1e-300
+    inv = np.where(ok2, 1.0 / np.where(ok2, det2, 1.0), 0.0)
+    alpha = (P[..., 0, 0] * po[..., 1] - P[..., 1, 0] * po[..., 0]) * inv
+    beta = (P[..., 1, 0] * p3[..., 0] - P[..., 0, 0] * p3[..., 1]) * inv
+    y2 = np.clip(alpha[:, None, None, :] + beta[:, None, None, :] * tn[..., None], 0.0, L[1])
+    y2 = np.where(ok2[:, None, None, :], y2, 0.0)
+    y2 = np.sort(np.concatenate([y2, np.full(y2.shape[:-1] + (1,), L[1])], axis=-1), axis=-1)
+    step = np.diff(y2, axis=-1, prepend=0.0)  # (N, S, 2, B)
+    mid = y2 - 0.5 * step
+    rem = (
+        c[:, None, None, None, :]
+        - a[:, None, None, None, :, 1] * mid[..., None]
+        - a[:, None, None, None, :, 2] * tn[..., None, None]
+    )
+    area = np.sum(step * lengths(rem), axis=-1)  # (N, S, 2)
+    return np.sum(width * np.sum(weights * area, axis=-1), axis=1)

@@ -1,0 +1,234 @@
+"""graspregion.volume: exact failing-set volumes, one region or many, against independent oracles.
+
+The oracles never import graspregion: exact rational arithmetic on the oracle's own hyperplanes
+(``oracles.exact`` on ``oracles.cones``), scipy's HalfspaceIntersection and ConvexHull, and a Monte
+Carlo estimate labelled by the direct contact-force LP.
+"""
+
+import json
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import oracles as o
+import pytest
+from helpers import PAPER_VERTICES, random_polygon
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+import graspregion as gr
+from graspregion.contact import contact_batch
+from graspregion.hyperplanes import boundary_hyperplanes_batch
+from graspregion.volume import failing_volumes, region_fill_fraction, region_volume, region_volumes
+
+CASES = Path("/work/shared/cases")
+
+
+def polygon(kind, d, seed, *, clockwise=False, scale=1.0):
+    vertices = random_polygon(
+        np.random.default_rng(seed), d, convex=kind == "convex", angles="sorted" if kind == "convex" else "sectors"
+    )
+    return gr.Polygon(scale * (vertices[::-1] if clockwise else vertices))
+
+
+def candidates(shape, n, mu, sample=None, seed=0):
+    combos = gr.screen(shape, n, mu).array.astype(np.intp)
+    if sample is not None and len(combos) > sample:
+        combos = combos[np.sort(np.random.default_rng(seed).choice(len(combos), sample, replace=False))]
+    return combos
+
+
+def batched(shape, combos, mu):
+    batch = boundary_hyperplanes_batch(contact_batch(shape, combos, mu))
+    lengths = shape.edge_lengths[combos]
+    return batch, lengths, region_volumes(batch.A, batch.b, batch.mask, lengths, shape.size)
+
+
+def exact_volume(shape, edges, mu):
+    """Exact rational volume from the oracle's own span vectors and hyperplanes."""
+    H, A, b = o.oracle_hyperplanes(shape.vertices, tuple(int(e) for e in edges), mu)
+    lengths = shape.edge_lengths[list(edges)]
+    if H.shape[1] == 0:
+        return 0.0, float(np.prod(lengths))
+    return float(o.exact_region_volume(A, b, lengths)), float(np.prod(lengths))
+
+
+@pytest.mark.parametrize(
+    ("kind", "d", "n", "mu"), [("star", 6, 2, 0.5), ("convex", 6, 3, 0.4), ("star", 6, 3, 0.0), ("star", 7, 3, 1.5)]
+)
+def test_volumes_equal_exact_rational_arithmetic(kind, d, n, mu):
+    shape = polygon(kind, d, 5)
+    combos = candidates(shape, n, mu, sample=8)
+    _, _, volumes = batched(shape, combos, mu)
+    for k, edges in enumerate(combos):
+        exact, box = exact_volume(shape, edges, mu)
+        exact = 0.0 if exact <= 1e-12 * box else exact
+        assert abs(volumes[k] - exact) <= 1e-12 * box, tuple(edges)
+        region = gr.Candidate(shape, tuple(int(e) for e in edges), mu).region
+        assert abs(region.volume - exact) <= 1e-12 * box
+
+
+@pytest.mark.parametrize("mu", [1e-4, 1e-6, 1e-8])
+def test_small_mu_against_exact(mu):
+    """Every hyperplane within O(mu) of one surface, vertices in clusters ~1e-9 of the size wide:
+    the old Qhull volumes were off by 1e-9 to 3e-8 of the box here."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(11), 5, convex=True, angles="sorted") * 1e3)
+    for edges in candidates(shape, 3, mu):
+        exact, box = exact_volume(shape, edges, mu)
+        got = gr.Candidate(shape, tuple(int(e) for e in edges), mu).region.volume
+        assert abs(got - exact) <= 1e-10 * box
+
+
+def test_four_fingers_at_tiny_mu_where_qhull_failed():
+    """4 fingers, mu = 1e-8, a random pentagon scaled by 1e3: Qhull raised on the flat failing sets."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(11), 5, convex=True, angles="sorted") * 1e3)
+    combos = candidates(shape, 4, 1e-8)
+    _, _, volumes = batched(shape, combos, 1e-8)
+    for k in range(min(2, len(combos))):  # exact 4-D enumeration is slow
+        exact, box = exact_volume(shape, combos[k], 1e-8)
+        assert abs(volumes[k] - exact) <= 1e-10 * box
+
+
+def scipy_failing_volume(A, b, L, sign):
+    """vol({sign g_j >= 0} ∩ box) by HalfspaceIntersection + ConvexHull; None when too thin for Qhull."""
+    n = len(L)
+    rows = np.vstack([-sign * A.T, -np.eye(n), np.eye(n)])
+    offsets = np.concatenate([sign * b, np.zeros(n), L])
+    norms = np.linalg.norm(rows, axis=1)
+    rows, offsets = rows / norms[:, None], offsets / norms
+    centre = linprog(
+        np.r_[np.zeros(n), -1.0], A_ub=np.hstack([rows, np.ones((len(rows), 1))]), b_ub=offsets,
+        bounds=[(None, None)] * n + [(0, None)],
+    )  # fmt: skip
+    if centre.status != 0 or centre.x[-1] < 1e-6 * max(L):
+        return None
+    points = HalfspaceIntersection(np.hstack([rows, -offsets[:, None]]), centre.x[:n]).intersections
+    return ConvexHull(points).volume
+
+
+def test_failing_sets_against_scipy_halfspace_intersection():
+    shape = polygon("star", 10, 4)
+    sign = 1.0 if shape.is_counterclockwise else -1.0
+    checked = 0
+    for n, mu in [(3, 0.5), (3, 1.5), (4, 0.4)]:
+        combos = candidates(shape, n, mu, sample=25)
+        batch, lengths, _ = batched(shape, combos, mu)
+        down, up, box = failing_volumes(batch.A, batch.b, batch.mask, lengths, shape.size)
+        for k in range(len(combos)):
+            _, A, b = o.oracle_hyperplanes(shape.vertices, tuple(int(e) for e in combos[k]), mu)
+            for fraction, direction in ((down[k], -sign), (up[k], sign)):
+                reference = scipy_failing_volume(A, b, lengths[k], direction)
+                if reference is not None:
+                    assert abs(fraction * box[k] - reference) <= 1e-9 * box[k]
+                    checked += 1
+    assert checked > 10
+
+
+def test_monte_carlo_with_the_direct_contact_force_lp():
+    shape = gr.Polygon(PAPER_VERTICES)
+    rng = np.random.default_rng(4)
+    combos = candidates(shape, 3, 0.5)
+    _, _, volumes = batched(shape, combos, 0.5)
+    for k in np.argsort(-volumes)[:2]:
+        estimate, error = o.monte_carlo_volume(shape.vertices, tuple(int(e) for e in combos[k]), 0.5, 3000, rng)
+        assert abs(estimate - volumes[k]) <= 4.5 * error + 1e-9
+
+
+def test_the_case_where_cdd_drops_vertices():
+    """pycddlib (float) finds 5 of the 7 vertices of {all g_j >= 0} and a volume of 1.474; it is 3.893."""
+    case = json.loads((CASES / "cdd_drops_vertices.json").read_text())
+    shape = gr.Polygon(case["vertices"])
+    edges = tuple(case["edges"])
+    _, A, b = o.oracle_hyperplanes(shape.vertices, edges, case["mu"])
+    lengths = shape.edge_lengths[list(edges)]
+    reference = scipy_failing_volume(A, b, lengths, 1.0)
+    batch, L, _ = batched(shape, np.array([edges]), case["mu"])
+    down, up, box = failing_volumes(batch.A, batch.b, batch.mask, L, shape.size)
+    assert shape.is_counterclockwise
+    assert abs(up[0] * box[0] - reference) < 1e-9 and abs(reference - 3.893146447190899) < 1e-6
+    exact, box = exact_volume(shape, edges, case["mu"])
+    assert abs(gr.Candidate(shape, edges, case["mu"]).region.volume - exact) < 1e-9 * box
+
+
+@pytest.mark.parametrize(("d", "n", "mu"), [(100, 3, 0.5), (1000, 2, 0.3), (20, 4, 0.4), (12, 5, 0.4)])
+def test_batched_and_one_at_a_time_agree_on_large_objects(d, n, mu):
+    shape = gr.Polygon(random_polygon(np.random.default_rng(0), d))
+    combos = candidates(shape, n, mu, sample=120 if n < 4 else 30, seed=3)
+    batch, lengths, volumes = batched(shape, combos, mu)
+    for k in range(len(combos)):
+        J = batch.J[k]
+        one = region_volume(batch.A[k, :, :J], batch.b[k, :J], lengths[k], shape.size)
+        assert abs(one - volumes[k]) <= 1e-12 * np.prod(lengths[k])
+    for k in range(min(4, len(combos))):  # and the oracle, on a few
+        if n <= 3:
+            exact, box = exact_volume(shape, combos[k], mu)
+            assert abs(volumes[k] - exact) <= 1e-10 * box
+
+
+def test_degenerate_regions():
+    L = np.array([1.0, 2.0, 0.5])
+    A = np.array([[0.3], [0.5], [0.2]])
+    for b in (-0.4, 0.0, -0.95, 1.0, -2.0):  # J = 1: a plane, or nothing, in the box
+        assert region_volume(A, np.array([b]), L, 1.0) == 0.0
+        assert region_volumes(A[None], np.array([[b]]), np.ones((1, 1), bool), L[None], 1.0)[0] == 0.0
+    A2, L2 = np.array([[1.0, 1.0], [1.0, 2.0]]), np.array([1.0, 1.0])
+    for b in (np.array([-5.0, -5.0]), np.array([5.0, 5.0])):  # every placement fails
+        assert region_volume(A2, b, L2, 1.0) == 0.0
+    # g_1 = x + y - 1 and g_2 = x + 2y - 1.5 in the unit square, by hand: the lines cross at
+    # (0.5, 0.5); below both is 0.3125 + 0.125, above both 0.125 + 0.3125, so 1 - 0.875 = 1/8.
+    b = np.array([-1.0, -1.5])
+    assert region_volume(A2, b, L2, 1.0) == pytest.approx(0.125, abs=1e-15)
+    # Two hyperplanes through the box's corner 0: the failing set {g <= 0} is a point, measure zero.
+    A3 = np.array([[1.0, 2.0], [1.0, 1.0], [1.0, 3.0]])
+    assert region_volume(A3, np.zeros(2), np.ones(3), 1.0) == 0.0
+    # Identical hyperplanes (as mu = 0 gives): the region is one plane, measure zero.
+    A4 = np.array([[1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [0.5, 0.5, 0.5]])
+    assert region_volume(A4, np.array([-1.0, -1.0, -1.0]), np.ones(3), 1.0) == 0.0
+
+
+def test_mixed_signs_are_refused():
+    with pytest.raises(ValueError):
+        region_volumes(
+            np.array([[[1.0, -1.0], [1.0, 1.0]]]), np.zeros((1, 2)), np.ones((1, 2), bool), np.ones((1, 2)), 1.0
+        )
+
+
+@pytest.mark.parametrize("scale", [1e-100, 1e-30, 1e30, 1e100])
+def test_fill_fractions_do_not_depend_on_scale(scale):
+    unit = polygon("star", 10, 9)
+    big = polygon("star", 10, 9, scale=scale)
+    for n in (3, 4):
+        combos = candidates(unit, n, 0.5, sample=40)
+        assert np.array_equal(combos, candidates(big, n, 0.5, sample=40))
+        fractions = []
+        for shape in (unit, big):
+            batch = boundary_hyperplanes_batch(contact_batch(shape, combos, 0.5))
+            lengths = shape.edge_lengths[combos]
+            fractions.append(region_volumes(batch.A, batch.b, batch.mask, lengths, shape.size, fractions=True))
+            one = [
+                region_fill_fraction(batch.A[k, :, : batch.J[k]], batch.b[k, : batch.J[k]], lengths[k], shape.size)
+                for k in range(len(combos))
+            ]
+            assert np.max(np.abs(np.array(one) - fractions[-1])) <= 1e-12
+        assert np.max(np.abs(fractions[0] - fractions[1])) <= 1e-12
+
+
+def test_an_unrepresentable_volume_is_refused_not_wrong():
+    """At a scale of 1e-150 a 3-finger region's volume is about 1e-450: no float holds it."""
+    shape = polygon("star", 8, 9, scale=1e-150)
+    candidate = gr.analyze(shape, 3, 0.5).candidates[0]
+    unit = gr.Candidate(polygon("star", 8, 9), candidate.edges, 0.5)
+    assert candidate.region.fill_fraction == pytest.approx(unit.region.fill_fraction, abs=1e-12)
+    with pytest.raises(gr.InvalidInput, match="outside the range of a float"):
+        _ = candidate.region.volume
+    with pytest.raises(gr.InvalidInput, match="outside the range of a float"):
+        _ = candidate.region.box_volume
+
+
+def test_the_exact_oracle_on_a_closed_form():
+    """The unit cube cut by x + y + z <= 1 is the simplex of volume 1/6."""
+    F = Fraction
+    A = [[F(1), F(1), F(1)]] + [[F(-int(i == j)) for j in range(3)] for i in range(3)]
+    A += [[F(int(i == j)) for j in range(3)] for i in range(3)]
+    b = [F(1)] + [F(0)] * 3 + [F(1)] * 3
+    assert o.exact_polytope_volume(A, b) == F(1, 6)
