@@ -26,7 +26,15 @@ from .exceptions import (
     SolverError,
     SolverFallbackWarning,
 )
-from .forces import ForceBatch, force_cone, force_residuals, min_norm_forces, min_norm_forces_batch
+from .forces import (
+    ForceBatch,
+    ForceSolution,
+    ForceSolver,
+    force_cone,
+    force_residuals,
+    min_norm_forces,
+    min_norm_forces_batch,
+)
 from .independent import IndependentBox
 from .placement import OptimalPlacement, optimal_placement
 from .polygon import Polygon
@@ -43,6 +51,8 @@ __all__ = [
     "Candidate",
     "CandidateList",
     "ForceBatch",
+    "ForceSolution",
+    "ForceSolver",
     "GraspRegionDeprecationWarning",
     "GraspRegionError",
     "IndependentBox",

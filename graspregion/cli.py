@@ -260,7 +260,8 @@ def _plan(args: argparse.Namespace) -> int:
             continue
         plans.append((candidate, best))
     smaller_is_better = args.objective == "min-force"
-    plans.sort(key=lambda item: item[1].value if smaller_is_better else -item[1].value)
+    # Values equal to rounding (ties are common: see the docs) are ordered by edges, whatever the solver.
+    plans.sort(key=lambda item: (float(f"{item[1].value if smaller_is_better else -item[1].value:.9g}"), item[0].edges))
     results = []
     for candidate, best in plans[: args.top]:
         try:

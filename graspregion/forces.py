@@ -6,14 +6,14 @@ from single hyperplanes through ``l`` (``g_j(l) = 0``) and from pairs of hyperpl
 side of it (``g_q(l) > 0 > g_r(l)``, ``alpha = -g_r e_q + g_q e_r``).
 
 :func:`min_norm_forces` picks, among all forces that hold the object against an optional
-external wrench, the ones of least total squared magnitude: a QP through qpsolvers.
+external wrench, the ones of least total squared magnitude: a QP, solved exactly by graspregion's
+own active-set method (:mod:`graspregion.force_qp`, :class:`ForceSolver` for control loops), or
+by a named qpsolvers backend.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,21 +24,22 @@ from ._deprecation import renamed_keywords
 from .cone import span_vectors
 from .contact import PlanarContacts
 from .exceptions import InvalidInput, NotGraspable, SolverError
+from .force_qp import STATUS_INFEASIBLE, STATUS_REFUSED, ForceBatch, ForceSolution, ForceSolver, solve_forces
 from .hyperplanes import boundary_hyperplanes
 from .polygon import Polygon
-from .solvers import (
-    compiled,
-    polish,
-    resolve_lp_solver,
-    resolve_qp_solver,
-    run_cvxpy,
-    run_qp,
-    solve_least_norm,
-    with_fallbacks,
-)
+from .solvers import resolve_lp_solver, resolve_qp_solver, solve_least_norm
 from .tolerances import FORCE_RTOL, GENERATOR_ATOL, LENGTH_RTOL
 
-__all__ = ["FORCE_BATCH", "ForceBatch", "force_cone", "force_residuals", "min_norm_forces", "min_norm_forces_batch"]
+__all__ = [
+    "ForceBatch",
+    "ForceSolution",
+    "ForceSolver",
+    "force_cone",
+    "force_problem",
+    "force_residuals",
+    "min_norm_forces",
+    "min_norm_forces_batch",
+]
 
 
 def force_cone(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float) -> NDArray[np.float64]:
@@ -172,6 +173,38 @@ def force_residuals(
     }
 
 
+def _min_norm_by_backend(
+    contacts: PlanarContacts,
+    placement: NDArray[np.float64],
+    load: NDArray[np.float64],
+    normal: float,
+    qp_solver: str,
+    lp_solver: str | None,
+) -> NDArray[np.float64]:
+    """The same QP through a named qpsolvers backend (polished and checked; infeasibility by LP)."""
+    G, h, A, b = force_problem(contacts, placement, load, normal)
+    forces = solve_least_norm(
+        G,
+        h,
+        A,
+        b,
+        scale=_magnitude(contacts, load, normal),
+        rtol=FORCE_RTOL,
+        qp_solver=qp_solver,
+        lp_solver=lp_solver,
+        label="minimum-norm force QP",
+        infeasible=lambda: NotGraspable(_not_held(contacts, placement, load, normal)),
+    )
+    return forces.reshape(contacts.fingers, 2)
+
+
+def _not_held(contacts: PlanarContacts, placement: ArrayLike, load: NDArray[np.float64], normal: float) -> str:
+    return (
+        f"no finger forces on edges {contacts.edges} at l = {np.asarray(placement, dtype=float).tolist()} hold the "
+        f"object with mu = {contacts.mu:g}, normal force >= {normal:g} and wrench {load.tolist()}"
+    )
+
+
 @renamed_keywords(solver="qp_solver")
 def min_norm_forces(
     polygon: Polygon,
@@ -194,9 +227,10 @@ def min_norm_forces(
              f_i in its friction cone            (|t_i . f_i| <= mu n_i . f_i),
              n_i . f_i >= min_normal,
 
-    with ``r_i = r0_i + l_i t_i`` (eq. 9). The backend's answer is then polished: its active
-    constraints are solved exactly as equalities and the result is kept when it satisfies the
-    KKT conditions, so residuals are at rounding level whatever the backend.
+    with ``r_i = r0_i + l_i t_i`` (eq. 9). By default with graspregion's own exact active-set
+    method (:class:`ForceSolver`): its answer is certified by the KKT conditions, and
+    "not graspable" by a Farkas certificate, never by a backend's status. For the certificate
+    and residuals themselves, use :meth:`ForceSolver.solve`.
 
     Parameters
     ----------
@@ -204,16 +238,19 @@ def min_norm_forces(
         As for :func:`force_cone`.
     wrench
         External wrench ``(w_x, w_y, w_tau)`` acting on the object, the torque about the origin.
+        The problem is solved in units of the largest of ``min_normal``, ``|w_x|``, ``|w_y|`` and
+        ``|w_tau|`` over the object's size, so any magnitude a float can hold works.
     min_normal
         Least normal force each finger must press with (force units), ``>= 0``. With the
         default wrench, forces can hold the object only if every finger can press, so this can
         raise :class:`NotGraspable` on parts of the region's boundary where some finger can
         carry no load.
     qp_solver
-        qpsolvers backend (lower case); default :data:`~graspregion.solvers.DEFAULT_QP_SOLVER`,
-        with fallbacks when not pinned.
+        None (default) for the exact active-set method, or a qpsolvers backend (lower case) to
+        solve the same QP with it: its answer is polished and checked, and infeasibility decided
+        by an LP.
     lp_solver
-        cvxpy backend of the feasibility LP that decides :class:`NotGraspable`.
+        cvxpy backend of the feasibility LP, when a ``qp_solver`` is named.
 
     Returns
     -------
@@ -222,59 +259,44 @@ def min_norm_forces(
     Raises
     ------
     NotGraspable
-        When no forces satisfy the constraints (decided by an LP, not by the QP's status).
+        When no forces satisfy the constraints (proved by a Farkas certificate, or an LP).
     SolverError
-        When the backend fails on a feasible problem, or its answer misses the residual target
-        ``FORCE_RTOL`` relative to the largest force, wrench or minimum normal force.
-    GraspRegionError
-        For invalid inputs.
+        When a named backend fails on a feasible problem, or no method certifies an answer.
+    InvalidInput
+        For invalid inputs, or forces too large for a float.
     """
-    _validate.check_polygon(polygon)
-    edge_tuple = _validate.check_edges(edges, polygon)
+    edge_tuple = _validate.check_edges(edges, _validate.check_polygon(polygon))
+    if qp_solver is None:
+        resolve_lp_solver(lp_solver)
+        solution = solve_forces(polygon, edge_tuple, l, mu, wrench=wrench, min_normal=min_normal)
+        if solution.held:
+            return solution.forces
+        raise _unanswered_for(solution, polygon, edge_tuple, l, mu, wrench, min_normal)
     placement = _validate.check_placement(l, edge_tuple, polygon)
     contacts = polygon.contacts(edge_tuple, mu)
     load = _validate.check_wrench(wrench)
     normal = _validate.check_nonnegative("min_normal", min_normal)
     resolve_qp_solver(qp_solver)
     resolve_lp_solver(lp_solver)
-    G, h, A, b = force_problem(contacts, placement, load, normal)
-    magnitude = _magnitude(contacts, load, normal)
-
-    forces = solve_least_norm(
-        G,
-        h,
-        A,
-        b,
-        scale=magnitude,
-        rtol=FORCE_RTOL,
-        qp_solver=qp_solver,
-        lp_solver=lp_solver,
-        label="minimum-norm force QP",
-        infeasible=lambda: NotGraspable(
-            f"no finger forces on edges {edge_tuple} at l = {placement.tolist()} hold the object "
-            f"with mu = {contacts.mu:g}, normal force >= {normal:g} and wrench {load.tolist()}"
-        ),
-    )
-    return forces.reshape(len(edge_tuple), 2)
+    return _min_norm_by_backend(contacts, placement, load, normal, qp_solver, lp_solver)
 
 
-@dataclass(frozen=True)
-class ForceBatch:
-    """Result of :func:`min_norm_forces_batch`.
-
-    Attributes
-    ----------
-    forces
-        ``(m, n, 2)`` minimum-norm finger forces, NaN where no forces hold the object.
-    held
-        ``(m,)`` whether forces exist at each placement.
-    solver
-        The QP backend used.
-    """
-
-    forces: NDArray[np.float64]
-    held: NDArray[np.bool_]
-    solver: str
+def _unanswered_for(
+    solution: ForceSolution,
+    polygon: Polygon,
+    edges: tuple[int, ...],
+    l: ArrayLike,
+    mu: float,
+    wrench: ArrayLike,
+    min_normal: float,
+) -> Exception:
+    """The exception for a solution that holds nothing: not graspable, refused or uncertified."""
+    if solution.status == STATUS_INFEASIBLE:
+        contacts = polygon.contacts(edges, mu)
+        return NotGraspable(_not_held(contacts, l, _validate.check_wrench(wrench), float(min_normal)))
+    if solution.status == STATUS_REFUSED:
+        return InvalidInput(solution.reason)
+    return SolverError("active-set", solution.status, solution.reason)
 
 
 @renamed_keywords(solver="qp_solver")
@@ -291,11 +313,10 @@ def min_norm_forces_batch(
 ) -> ForceBatch:
     """:func:`min_norm_forces` at many placements at once.
 
-    The placements are solved in batches of :data:`FORCE_BATCH`: one LP decides which
-    placements have feasible forces (each with its own violation variable, the objective their
-    sum), then one block-diagonal QP through qpsolvers solves all feasible ones, and each block is
-    polished and checked as in :func:`min_norm_forces`. A block whose check fails is re-solved on
-    its own.
+    By default with the exact active-set method, vectorised over the placements in blocks
+    (:meth:`ForceSolver.solve_batch`): each placement's answer is what it would be alone, there is
+    no padding, and memory is bounded by the block size whatever the number of placements. With a
+    named ``qp_solver``, one backend solve per placement.
 
     Parameters
     ----------
@@ -307,168 +328,46 @@ def min_norm_forces_batch(
     Returns
     -------
     ForceBatch
+        Per placement: whether the object is held, the forces (NaN where not), ``|F|^2``, the KKT
+        residuals (or the Farkas gap), the status, and whether the fallback was needed.
 
     Raises
     ------
-    SolverError
-        When a backend fails (the LP after every fallback, or the QP on a feasible block).
     GraspRegionError
         For invalid inputs, including any placement off its edges.
     """
     _validate.check_polygon(polygon)
     edge_tuple = _validate.check_edges(edges, polygon)
-    rows = np.asarray(placements, dtype=float)
-    if rows.ndim != 2 or rows.shape[1] != len(edge_tuple):
+    normal = _validate.check_nonnegative("min_normal", min_normal)
+    resolve_lp_solver(lp_solver)
+    if qp_solver is None:
+        return ForceSolver(polygon, edge_tuple, mu, min_normal=normal).solve_batch(placements, wrench)
+    name = resolve_qp_solver(qp_solver)
+    contacts = polygon.contacts(edge_tuple, mu)
+    rows = _validate.check_placement_array(placements, len(edge_tuple))
+    if rows.ndim != 2:
         raise InvalidInput(f"placements must have shape (m, {len(edge_tuple)}), got {rows.shape}")
     rows = np.array([_validate.check_placement(row, edge_tuple, polygon) for row in rows]).reshape(rows.shape)
-    contacts = polygon.contacts(edge_tuple, mu)
     load = _validate.check_wrench(wrench)
-    normal = _validate.check_nonnegative("min_normal", min_normal)
-    name = resolve_qp_solver(qp_solver)
-    resolve_lp_solver(lp_solver)
-    n = len(edge_tuple)
-    forces = np.full((len(rows), n, 2), np.nan)
-    held = np.zeros(len(rows), dtype=bool)
-    G, h, A, b = force_problem(contacts, np.zeros(n), load, normal)
-    magnitude = _magnitude(contacts, load, normal)
-    for start in range(0, len(rows), FORCE_BATCH):
-        batch = rows[start : start + FORCE_BATCH]
-        torque = contacts.torque_rows(batch) / contacts.size
-        feasible = _feasible_blocks(G, h, A, b, torque, magnitude, lp_solver)
-        index = np.flatnonzero(feasible)
-        if index.size:
-            try:
-                solved = _solve_blocks(G, h, A, b, torque[index], magnitude, name)
-            except SolverError:
-                if qp_solver is not None:
-                    raise
-                solved = [None] * len(index)  # each block alone, with the fallback chain
-            for k, block_forces in zip(index, solved, strict=True):
-                if block_forces is None:  # the block failed its check: solve it alone
-                    try:
-                        block_forces = min_norm_forces(
-                            polygon,
-                            edge_tuple,
-                            batch[k],
-                            contacts.mu,
-                            wrench=load,
-                            min_normal=normal,
-                            qp_solver=qp_solver,
-                            lp_solver=lp_solver,
-                        ).ravel()
-                    except NotGraspable:  # feasible only within the batch LP's tolerance
-                        continue
-                forces[start + k] = block_forces.reshape(n, 2)
-                held[start + k] = True
-    return ForceBatch(forces=forces, held=held, solver=name)
-
-
-#: Placements per LP and QP in :func:`min_norm_forces_batch`.
-FORCE_BATCH = 256
-
-
-def _feasible_blocks(
-    G: NDArray[np.float64],
-    h: NDArray[np.float64],
-    A: NDArray[np.float64],
-    b: NDArray[np.float64],
-    torque: NDArray[np.float64],
-    magnitude: float,
-    lp_solver: str | None,
-) -> NDArray[np.bool_]:
-    """Which blocks have forces meeting every constraint.
-
-    One LP minimises the sum of each block's largest violation; the blocks are independent, so
-    each block's violation is its own minimum.
-    """
-    count = len(torque)
-    padded = np.concatenate([torque, np.repeat(torque[:1], FORCE_BATCH - count, axis=0)])
-
-    def attempt(name: str) -> NDArray[np.float64]:
-        lp = compiled(
-            ("force-feasibility", G.shape[0], A.shape[0], G.shape[1], name),
-            lambda: _FeasibilityLP(G.shape[0], A.shape[0], G.shape[1]),
-        )
-        lp.G.value, lp.h.value, lp.A.value, lp.b.value, lp.torque.value = (
-            G,
-            h,
-            np.delete(A, 2, axis=0),
-            np.delete(b, 2),
-            padded,
-        )
-        lp.torque_b.value = b[2]
-        run_cvxpy(lp.problem, name)
-        return np.asarray(lp.violation.value, dtype=float)[:count]
-
-    # Simplex suits this LP: most blocks are feasible, so the optimum is highly degenerate.
-    violation, _ = with_fallbacks("lp", lp_solver, attempt, prefer="highs", label="force feasibility LP")
-    return violation <= FORCE_RTOL * magnitude
-
-
-class _FeasibilityLP:
-    """The batched feasibility LP of :func:`_feasible_blocks`, parametrised by its data."""
-
-    def __init__(self, inequalities: int, equalities: int, width: int) -> None:
-        import cvxpy as cp
-
-        self.G = cp.Parameter((inequalities, width))
-        self.h = cp.Parameter(inequalities)
-        self.A = cp.Parameter((equalities - 1, width))
-        self.b = cp.Parameter(equalities - 1)
-        self.torque = cp.Parameter((FORCE_BATCH, width))
-        self.torque_b = cp.Parameter()
-        forces = cp.Variable((FORCE_BATCH, width))
-        self.violation = cp.Variable(FORCE_BATCH, nonneg=True)
-        column = cp.reshape(self.violation, (FORCE_BATCH, 1), order="C")
-        residual = forces @ self.A.T - np.ones((FORCE_BATCH, 1)) @ cp.reshape(self.b, (1, equalities - 1), order="C")
-        moment = cp.sum(cp.multiply(self.torque, forces), axis=1) - self.torque_b
-        constraints: list[Any] = [
-            forces @ self.G.T - np.ones((FORCE_BATCH, 1)) @ cp.reshape(self.h, (1, inequalities), order="C")
-            <= column @ np.ones((1, inequalities)),
-            cp.abs(residual) <= column @ np.ones((1, equalities - 1)),
-            cp.abs(moment) <= self.violation,
-        ]
-        self.problem = cp.Problem(cp.Minimize(cp.sum(self.violation)), constraints)
-
-
-def _solve_blocks(
-    G: NDArray[np.float64],
-    h: NDArray[np.float64],
-    A: NDArray[np.float64],
-    b: NDArray[np.float64],
-    torque: NDArray[np.float64],
-    magnitude: float,
-    solver: str,
-) -> list[NDArray[np.float64] | None]:
-    """One block-diagonal QP for feasible blocks; each block polished and checked (None if it fails)."""
-    import scipy.sparse as sparse
-
-    count, width = torque.shape
-    identity = sparse.identity(count, format="csr")
-    constant_A = np.delete(A, 2, axis=0)
-    torque_block = sparse.csr_matrix(
-        (torque.ravel(), (np.repeat(np.arange(count), width), np.arange(count * width))), shape=(count, count * width)
+    count, n = rows.shape
+    forces = np.full((count, n, 2), np.nan)
+    held = np.zeros(count, dtype=bool)
+    status = np.full(count, STATUS_INFEASIBLE, dtype=object)
+    for k, row in enumerate(rows):
+        try:
+            forces[k] = _min_norm_by_backend(contacts, row, load, normal, name, lp_solver)
+        except NotGraspable:
+            continue
+        held[k] = True
+        status[k] = "optimal"
+    norm2 = np.where(held, np.sum(forces.reshape(count, -1) ** 2, axis=1), np.nan)
+    return ForceBatch(
+        held=held,
+        forces=forces,
+        norm2=norm2,
+        residuals={},
+        status=status.astype(str),
+        fallback=np.zeros(count, dtype=bool),
+        iterations=np.zeros(count, dtype=np.int64),
+        solver=name,
     )
-    big_A = sparse.vstack([sparse.kron(identity, constant_A), torque_block], format="csc")
-    big_b = np.concatenate([np.tile(np.delete(b, 2), count), np.full(count, b[2])])
-    big_G = sparse.kron(identity, G, format="csc")
-    big_h = np.tile(h, count)
-    x, _, _ = run_qp(
-        solver,
-        2.0 * sparse.identity(count * width, format="csc"),
-        np.zeros(count * width),
-        big_G,
-        big_h,
-        big_A,
-        big_b,
-    )
-    results: list[NDArray[np.float64] | None] = []
-    P, q = 2.0 * np.eye(width), np.zeros(width)
-    for k, block in enumerate(x.reshape(count, width)):
-        A_k = A.copy()
-        A_k[2] = torque[k]
-        F = polish(P, q, G, h, A_k, b, block, magnitude)
-        scale = max(magnitude, float(np.abs(F).max()))
-        violation = max(float(np.max(G @ F - h, initial=0.0)), float(np.max(np.abs(A_k @ F - b))))
-        results.append(F if violation <= FORCE_RTOL * scale else None)
-    return results

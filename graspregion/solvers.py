@@ -668,13 +668,15 @@ def solve_lp(
     b_eq: NDArray[np.float64] | None = None,
     *,
     solver: str | None = None,
+    prefer: str | None = None,
 ) -> LPSolution:
     """Solve ``min c @ x  s.t.  A_ub x <= b_ub,  A_eq x = b_eq`` through cvxpy.
 
     The LP must be feasible and bounded: graspregion only builds LPs that are, so any other
     outcome is a solver failure. The answer is checked (:func:`kkt_residuals`: primal residual,
     dual residual and duality gap below ``LP_RTOL`` relative to the data) before it is returned.
-    Unpinned, the chain of :func:`with_fallbacks` is followed.
+    Unpinned, the chain of :func:`with_fallbacks` is followed, from ``prefer`` (default the
+    default backend; ``"highs"`` when a vertex, basic, solution is wanted).
 
     Raises
     ------
@@ -687,7 +689,9 @@ def solve_lp(
     b_ub_ = np.zeros(0) if b_ub is None else np.asarray(b_ub, dtype=float)
     A_eq_ = np.zeros((0, c.size)) if A_eq is None else np.asarray(A_eq, dtype=float)
     b_eq_ = np.zeros(0) if b_eq is None else np.asarray(b_eq, dtype=float)
-    solution, failures = with_fallbacks("lp", solver, lambda name: _solve_lp_with(name, c, A_ub_, b_ub_, A_eq_, b_eq_))
+    solution, failures = with_fallbacks(
+        "lp", solver, lambda name: _solve_lp_with(name, c, A_ub_, b_ub_, A_eq_, b_eq_), prefer=prefer
+    )
     return replace(solution, fallbacks=failures) if failures else solution
 
 

@@ -16,6 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "FARKAS_RECESSION_RTOL",
+    "ACTIVE_SET_SINGULAR_RTOL",
+    "ACTIVE_SET_DEPENDENT_RTOL",
+    "ACTIVE_SET_ADD_RTOL",
     "REFINE_CONDITION",
     "CONDITION_MAX",
     "INCIDENCE_CLEAR_RTOL",
@@ -68,6 +72,11 @@ INCIDENCE_TIGHT_RTOL = 1e-12
 INCIDENCE_CLEAR_RTOL = 1e-9
 CONDITION_MAX = 1e10
 REFINE_CONDITION = 100.0
+
+ACTIVE_SET_ADD_RTOL = 1e-13
+ACTIVE_SET_DEPENDENT_RTOL = 1e-14
+ACTIVE_SET_SINGULAR_RTOL = 1e-14
+FARKAS_RECESSION_RTOL = 1e-12
 
 SAME_DIRECTION_ATOL = 1e-12
 SINGULAR_RTOL = 1e-10
@@ -215,6 +224,32 @@ TOLERANCES: tuple[Tolerance, ...] = (
         REFINE_CONDITION,
         "(a condition number)",
         "vertex systems worse conditioned than this are refined with double-double residuals",
+    ),
+    Tolerance(
+        "ACTIVE_SET_ADD_RTOL",
+        ACTIVE_SET_ADD_RTOL,
+        "largest force, wrench or min_normal",
+        "the exact force QP (graspregion.force_qp) adds a half-plane to its active set only when violated "
+        "by more than this",
+    ),
+    Tolerance(
+        "ACTIVE_SET_DEPENDENT_RTOL",
+        ACTIVE_SET_DEPENDENT_RTOL,
+        "unit normals",
+        "a half-plane normal whose projection off the active set is shorter than this (squared) depends on it",
+    ),
+    Tolerance(
+        "ACTIVE_SET_SINGULAR_RTOL",
+        ACTIVE_SET_SINGULAR_RTOL,
+        "(largest entry)^3",
+        "a 3 x 3 face system whose determinant is below this is singular: the active set is degenerate",
+    ),
+    Tolerance(
+        "FARKAS_RECESSION_RTOL",
+        FARKAS_RECESSION_RTOL,
+        "|y|_1",
+        "a Farkas vector y proves that no forces hold the object when each finger's term is at most this and "
+        "the gap exceeds FORCE_RTOL",
     ),
     Tolerance(
         "SAME_DIRECTION_ATOL",

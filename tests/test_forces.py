@@ -378,12 +378,10 @@ def test_min_norm_forces_paper_points():
 
 @pytest.mark.parametrize("wrench", [(0.0, 0.0, 0.0), "gravity"])
 def test_batched_forces_equal_one_at_a_time(paper, rng, wrench):
-    from graspregion.forces import FORCE_BATCH
-
     if wrench == "gravity":
         wrench = (0.0, -1.0, -paper.centroid[0])
     region = gr.analyze(paper, 3, 0.5).candidate((0, 1, 3)).region
-    placements = rng.uniform(0, region.lengths, size=(FORCE_BATCH + 37, 3))
+    placements = rng.uniform(0, region.lengths, size=(293, 3))
     batch = gr.min_norm_forces_batch(paper, (0, 1, 3), placements, 0.5, wrench=wrench, min_normal=0.5)
     assert batch.forces.shape == (len(placements), 3, 2)
     assert 0 < batch.held.sum() < len(placements)
@@ -425,32 +423,36 @@ def test_force_problem_is_the_contact_models_constraints(paper):
     assert forces @ forces == pytest.approx(value, rel=1e-9)
 
 
-def test_unpinned_qp_falls_back_pinned_qp_raises(paper, monkeypatch):
-    original = solvers.run_qp
+def test_an_uncertified_answer_falls_back_through_the_qp_chain_pinned_qp_raises(paper, monkeypatch):
+    """When the active-set method cannot certify (forced here), the QP chain answers, recorded and
+    warned; a pinned backend that fails raises, naming it."""
+    import graspregion.force_qp as force_qp
+
+    original = force_qp.run_qp
 
     def flaky(name, *args):
         if name == "clarabel":  # what run_qp raises when Clarabel reports AlmostSolved
             raise gr.SolverError("clarabel", "AlmostSolved", "(inaccurate)")
         return original(name, *args)
 
-    monkeypatch.setattr(solvers, "run_qp", flaky)
     l_a = [2.015625, 6.19166666667, 1.3]
-    # The warning names the problem and the failed backend's status now ("... QP solved by highs after
-    # clarabel (AlmostSolved) failed").
-    with pytest.warns(
-        gr.SolverFallbackWarning, match=r"minimum-norm force QP solved by highs after clarabel \(AlmostSolved\) failed"
-    ):
+    exact = gr.min_norm_forces(paper, (0, 1, 3), l_a, 0.5)
+    monkeypatch.setattr(force_qp, "_gi_scalar", lambda *args, **kwargs: (3, 0, None))
+    monkeypatch.setattr(force_qp, "run_qp", flaky)
+    with pytest.warns(gr.SolverFallbackWarning) as record:
         fallback = gr.min_norm_forces(paper, (0, 1, 3), l_a, 0.5)
-    monkeypatch.setattr(solvers, "run_qp", original)
-    np.testing.assert_allclose(fallback, gr.min_norm_forces(paper, (0, 1, 3), l_a, 0.5), atol=1e-9)
+    messages = [str(w.message) for w in record]
+    assert "minimum-norm force QP solved by highs after clarabel (AlmostSolved) failed" in messages
+    assert "minimum-norm force QP solved by highs after active-set (uncertified) failed" in messages
+    np.testing.assert_allclose(fallback, exact, atol=1e-9)
+    assert gr.fallback_log()[-1].used == "highs" and gr.fallback_log()[-1].kind == "minimum-norm force QP"
+    # Infeasible stays NotGraspable, whatever the backends say: the Farkas LP decides.
+    with pytest.raises(gr.NotGraspable):
+        gr.min_norm_forces(paper, (0, 1, 3), [1.0, 8.0, 5.0], 0.5)
     monkeypatch.setattr(solvers, "run_qp", flaky)
     with pytest.raises(gr.SolverError) as info:
         gr.min_norm_forces(paper, (0, 1, 3), l_a, 0.5, qp_solver="clarabel")
     assert info.value.solver == "clarabel" and "AlmostSolved" in str(info.value)
-    # Infeasible stays NotGraspable, whatever the backend says.
-    with pytest.raises(gr.NotGraspable):
-        gr.min_norm_forces(paper, (0, 1, 3), [1.0, 8.0, 5.0], 0.5)
-    assert gr.fallback_log()[-1].used == "highs" and gr.fallback_log()[-1].kind == "minimum-norm force QP"
 
 
 def test_the_feasibility_lp_has_its_own_solver(paper):
