@@ -233,15 +233,17 @@ class PlanarContacts:
         arms = self.points(flat) - self.polygon.centroid  # (m, n, 2)
         torques = arms[:, :, None, 0] * cones[None, :, :, 1] - arms[:, :, None, 1] * cones[None, :, :, 0]
         forces = np.broadcast_to(cones.reshape(1, -1, 2), (len(flat), 2 * self.fingers, 2))
-        wrenches = np.concatenate([forces.transpose(0, 2, 1), torques.reshape(len(flat), 1, -1) / rho], axis=1)
+        wrenches = np.concatenate(
+            [forces.transpose(0, 2, 1), torques.reshape(len(flat), 1, 2 * self.fingers) / rho], axis=1
+        )
         return wrenches[0] if rows.ndim == 1 else wrenches
 
 
 class ContactBatch(NamedTuple):
     """The contact data of many edge combinations at once (what batched steps need), by finger.
 
-    Attributes
-    ----------
+    Its fields:
+
     cone_edges
         ``(K, n, 2, 2)`` unit friction-cone edges (as :attr:`PlanarContacts.cone_edges`).
     tangents

@@ -54,8 +54,8 @@ def boundary_hyperplanes(contacts: Any, H: ArrayLike, *old: Any) -> tuple[NDArra
 class HyperplaneBatch(NamedTuple):
     """Span vectors and boundary hyperplanes of ``K`` candidates, padded to ``Jmax`` columns.
 
-    Attributes
-    ----------
+    Its fields:
+
     J
         ``(K,)`` number of span vectors of each candidate.
     H

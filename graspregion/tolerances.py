@@ -22,6 +22,7 @@ __all__ = [
     "ACTIVE_SET_ADD_RTOL",
     "REFINE_CONDITION",
     "CONDITION_MAX",
+    "EXACT_SYSTEMS_MAX",
     "INCIDENCE_CLEAR_RTOL",
     "INCIDENCE_TIGHT_RTOL",
     "HEIGHT_RTOL",
@@ -45,6 +46,7 @@ __all__ = [
     "SCREEN_TOL",
     "SIGN_RTOL",
     "SINGULAR_RTOL",
+    "SYSTEM_CUT_RTOL",
     "TIE_RTOL",
     "TOLERANCES",
     "Tolerance",
@@ -71,6 +73,8 @@ HEIGHT_RTOL = 1e-6
 INCIDENCE_TIGHT_RTOL = 1e-12
 INCIDENCE_CLEAR_RTOL = 1e-9
 CONDITION_MAX = 1e10
+EXACT_SYSTEMS_MAX = 1e5
+SYSTEM_CUT_RTOL = 1e-12
 REFINE_CONDITION = 100.0
 
 ACTIVE_SET_ADD_RTOL = 1e-13
@@ -218,6 +222,20 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "(a condition number)",
         "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a failing "
         "set with a worse one that may be a vertex is sliced instead of triangulated",
+    ),
+    Tolerance(
+        "EXACT_SYSTEMS_MAX",
+        EXACT_SYSTEMS_MAX,
+        "(a count)",
+        "most vertex systems of one block of failing sets whose doubtful decisions the volume triangulation "
+        "makes in rational arithmetic (about 30 s); more are refused with RequestTooLarge",
+    ),
+    Tolerance(
+        "SYSTEM_CUT_RTOL",
+        SYSTEM_CUT_RTOL,
+        _SIZE,
+        "the volume triangulation solves a vertex system only when its face of the box meets every row's "
+        "half-space and each of its rows cuts the face, both tested within this (rounding can only keep a system)",
     ),
     Tolerance(
         "REFINE_CONDITION",

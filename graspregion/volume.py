@@ -47,15 +47,18 @@ from __future__ import annotations
 import itertools
 import math
 import sys
+from collections.abc import Iterator
 from functools import cache
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .exceptions import InvalidInput
+from .exceptions import InvalidInput, RequestTooLarge
 from .polytope import BoxVertices, box_systems, solve_small
 from .tolerances import (
     CONDITION_MAX,
+    EXACT_SYSTEMS_MAX,
     HEIGHT_RTOL,
     IMPLIED_RTOL,
     INCIDENCE_CLEAR_RTOL,
@@ -63,6 +66,7 @@ from .tolerances import (
     REFINE_CONDITION,
     SAME_DIRECTION_ATOL,
     SIGN_RTOL,
+    SYSTEM_CUT_RTOL,
     VOLUME_ZERO_RTOL,
 )
 
@@ -554,58 +558,435 @@ def _refine(
     return y
 
 
-def _classified_vertices(
-    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_], NDArray[np.bool_]]:
-    """Vertices with exact incidences, or a flag that the decisions are not clear-cut.
+class _Systems(NamedTuple):
+    """Vertex systems with ``k`` free coordinates, one per entry (see :func:`_candidate_systems`)."""
 
-    Returns the feasible solutions ``(Q, n)``, their polytope ``(Q,)``, the constraints each
-    is on (``(Q, m)``: ``y_i >= 0``, ``y_i <= L_i``, then the rows) and ``(N,)`` flags.
+    poly: NDArray[np.intp]  # (S,) the polytope
+    free: NDArray[np.intp]  # (S, k) the free coordinates
+    fixed: NDArray[np.intp]  # (S, n - k) the others ...
+    top: NDArray[np.float64]  # (S, n - k) ... held at 0 (0.) or at L_i (1.)
+    rows: NDArray[np.intp]  # (S, k) the rows solved for
+
+    def take(self, index: NDArray[np.intp] | slice) -> _Systems:
+        return _Systems(*(np.asarray(part)[index] for part in self))  # type: ignore[arg-type]
+
+    def own(self, n: int, m: int) -> NDArray[np.bool_]:
+        """``(S, m)``: the constraints each solution is on by construction."""
+        S = len(self.poly)
+        own = np.zeros((S, m), dtype=bool)
+        index = np.arange(S)[:, None]
+        own[index, self.fixed + n * self.top.astype(np.intp)] = True  # y_i >= 0 is i, y_i <= L_i is n + i
+        own[index, 2 * n + self.rows] = True
+        return own
+
+
+@cache
+def _box_faces(n: int, k: int) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+    """The ``C(n, k) 2^(n - k)`` faces of dimension ``k`` of an ``n``-box: free and fixed coordinates, at top."""
+    free, fixed, top = [], [], []
+    for face in itertools.combinations(range(n), k):
+        others = [i for i in range(n) if i not in face]
+        for pattern in itertools.product((0.0, 1.0), repeat=n - k):
+            free.append(face)
+            fixed.append(others)
+            top.append(pattern)
+    F = len(free)
+    tables = (
+        np.array(free, dtype=np.intp).reshape(F, k),
+        np.array(fixed, dtype=np.intp).reshape(F, n - k),
+        np.array(top, dtype=float).reshape(F, n - k),
+    )
+    for table in tables:
+        table.setflags(write=False)
+    return tables
+
+
+@cache
+def _row_sets(h: int, k: int) -> NDArray[np.intp]:
+    """``(C(h, k), k)``: the ``k``-subsets of ``h`` rows."""
+    count = math.comb(h, k)
+    table = np.fromiter(
+        itertools.chain.from_iterable(itertools.combinations(range(h), k)), dtype=np.intp, count=count * k
+    )
+    table = table.reshape(count, k)
+    table.setflags(write=False)
+    return table
+
+
+def _candidate_systems(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], k: int
+) -> Iterator[_Systems]:
+    """The systems with ``k`` free coordinates that may give a vertex, in blocks of bounded size.
+
+    A vertex lies in the relative interior of one face of the box (its free coordinates strictly
+    inside ``(0, L_i)``), on ``k`` rows that cut that face, so a system is needed only when its
+    face meets every row's half-space (``min over the face of a_j . y <= c_j``) and each of its
+    rows cuts the face (``min < c_j < max``); a vertex on the boundary of a face is found on a
+    smaller face. Both tests are closed-form and loosened by ``ROUNDING_ATOL``-sized margins
+    (1e-12, size units), so rounding can only keep a system. This leaves about a third of the
+    systems of :func:`graspregion.polytope.box_systems` on failing sets.
     """
     N, h, n = a.shape
-    at = a.transpose(0, 2, 1)
-    flag = np.zeros(N, dtype=bool)
-    points, owners, tights = [], [], []
-    for free, fixed, top, rows in box_systems(n, h):
-        T, k = free.shape
-        values = top[None] * L[:, fixed]
-        y = np.empty((N, T, n))
-        t_index = np.arange(T)[:, None]
-        y[:, t_index, fixed] = values
-        if k == 0:
-            regular = np.ones((N, T), dtype=bool)
-            condition = np.ones((N, T))
-        else:
-            M = a[:, rows[:, :, None], free[:, None, :]]
-            fixed_part = a[:, rows[:, :, None], fixed[:, None, :]]
-            rhs = c[:, rows] - np.einsum("ntkf,ntf->ntk", fixed_part, values)
-            x, regular, condition = _solve_any(M, rhs)
-            y[:, t_index, free] = x
-        slack = np.concatenate([y, L[:, None, :] - y, c[:, None, :] - np.matmul(y, at)], axis=2)
-        lowest = slack.min(axis=2)
+    free, fixed, top = _box_faces(n, k)
+    row_sets = _row_sets(h, k)
+    F, R = len(free), len(row_sets)
+    margin = SYSTEM_CUT_RTOL
+    per_polytope = F * (h * (n + 4) * 8 + R * max(k, 1))
+    block = max(1, _BLOCK_BYTES // max(per_polytope, 1))
+    for start in range(0, N, block):
+        sl = slice(start, start + block)
+        aL = a[sl] * L[sl][:, None, :]  # (B, h, n)
+        base = np.einsum("bhfi,fi->bfh", aL[:, :, fixed], top) if n > k else np.zeros((len(aL), F, h))
         if k:
-            p, t = np.nonzero(
-                regular & (condition > REFINE_CONDITION) & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-13 * condition))
+            part = aL[:, :, free]  # (B, h, F, k)
+            low = base + np.einsum("bhfi->bfh", np.minimum(part, 0.0))
+            high = base + np.einsum("bhfi->bfh", np.maximum(part, 0.0))
+        else:
+            low = high = base
+        cs = c[sl][:, None, :]
+        feasible = np.all(cs >= low - margin, axis=2)  # (B, F)
+        if k == 0:
+            p, f = np.nonzero(feasible)
+            r = np.zeros(len(p), dtype=np.intp)
+        else:
+            cut = (cs > low - margin) & (cs < high + margin)  # (B, F, h)
+            ok = feasible[:, :, None] & cut[:, :, row_sets].all(axis=3)  # (B, F, R)
+            p, f, r = np.nonzero(ok)
+        yield _Systems(p + start, free[f], fixed[f], top[f], row_sets[r] if k else np.zeros((len(p), 0), np.intp))
+
+
+def _system_count(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> int:
+    """How many vertex systems :func:`_classified_vertices` will solve for these polytopes."""
+    N, h, n = a.shape
+    return sum(len(s.poly) for k in range(min(n, h) + 1) for s in _candidate_systems(a, c, L, k))
+
+
+def _float_solutions(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], s: _Systems
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """Float solutions ``(S, n)`` of the systems, their slacks ``(S, m)``, regularity and conditions.
+
+    Refined in double-double where ill-conditioned.
+    """
+    S, k = s.free.shape
+    n = a.shape[2]
+    index = np.arange(S)[:, None]
+    y = np.empty((S, n))
+    y[index, s.fixed] = s.top * L[s.poly[:, None], s.fixed]
+    rows = a[s.poly[:, None], s.rows]  # (S, k, n)
+    if k == 0:
+        regular = np.ones(S, dtype=bool)
+        condition = np.ones(S)
+    else:
+        M = np.take_along_axis(rows, np.broadcast_to(s.free[:, None, :], (S, k, k)), axis=2)
+        fixed_part = np.take_along_axis(rows, np.broadcast_to(s.fixed[:, None, :], (S, k, n - k)), axis=2)
+        rhs = c[s.poly[:, None], s.rows] - np.einsum("skf,sf->sk", fixed_part, y[index, s.fixed])
+        x, regular, condition = _solve_any(M, rhs)
+        y[index, s.free] = x
+    slack = _slacks(a, c, L, s.poly, y)
+    if k:
+        lowest = slack.min(axis=1)
+        refine = np.flatnonzero(
+            regular & (condition > REFINE_CONDITION) & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-13 * condition))
+        )
+        if len(refine):
+            y[refine] = _refine(
+                rows[refine], c[s.poly[refine, None], s.rows[refine]], y[refine], s.free[refine], M[refine]
             )
-            if len(p):
-                y[p, t] = _refine(a[p[:, None], rows[t]], c[p[:, None], rows[t]], y[p, t], free[t], M[p, t])
-                slack[p, t] = np.concatenate(
-                    [y[p, t], L[p] - y[p, t], c[p] - np.einsum("sd,shd->sh", y[p, t], a[p])], axis=1
-                )
-                lowest[p, t] = slack[p, t].min(axis=1)
-        good = regular & (condition <= CONDITION_MAX)
-        ill = regular & ~good & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-14 * condition))
-        near = good & (lowest >= -INCIDENCE_CLEAR_RTOL)
-        vague = near[..., None] & (np.abs(slack) > INCIDENCE_TIGHT_RTOL) & (np.abs(slack) < INCIDENCE_CLEAR_RTOL)
-        flag |= ill.any(axis=1) | vague.any(axis=(1, 2))
-        ok = good & (lowest >= -INCIDENCE_TIGHT_RTOL)
-        owner, system = np.nonzero(ok)
-        points.append(y[owner, system])
+            slack[refine] = _slacks(a, c, L, s.poly[refine], y[refine])
+    return y, slack, regular, condition
+
+
+def _slacks(
+    a: NDArray[np.float64],
+    c: NDArray[np.float64],
+    L: NDArray[np.float64],
+    poly: NDArray[np.intp],
+    y: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """``(S, m)`` slacks of points ``y`` in their polytope's constraints: ``y_i``, ``L_i - y_i``, ``c_j - a_j . y``."""
+    return np.concatenate([y, L[poly] - y, c[poly] - np.einsum("sd,shd->sh", y, a[poly])], axis=1)
+
+
+def _classified_vertices(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], resolved: NDArray[np.intp] | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_]]:
+    """Vertices of ``N`` polytopes ``{y in [0, L] : a_j . y <= c_j}`` with their incidences.
+
+    The systems of :func:`_candidate_systems` are solved in floating point (refined in
+    double-double above ``REFINE_CONDITION``); a solution is on its system's own constraints by
+    construction, and a slack beyond ``INCIDENCE_CLEAR_RTOL`` in absolute value has the sign of
+    its float value (solutions of systems with condition up to ``CONDITION_MAX`` are accurate to
+    about 1e-13 of the size).
+
+    - A polytope with a *doubtful* decision (a slack between ``INCIDENCE_TIGHT_RTOL`` and
+      ``INCIDENCE_CLEAR_RTOL`` in absolute value, or a possible vertex of a system with condition
+      above ``CONDITION_MAX``) is resolved in exact rational arithmetic
+      (:func:`_exact_decisions`): every slack below ``INCIDENCE_CLEAR_RTOL`` at a solution, every
+      slack at a possible vertex of an ill-conditioned system, and every system that is singular
+      in floating point but not structurally (rounding turns rows that meet in a line into
+      vertices along it). Its vertices and incidences are those of the exact polytope of the
+      float data.
+    - In any other polytope every slack is below ``INCIDENCE_TIGHT_RTOL`` or beyond
+      ``INCIDENCE_CLEAR_RTOL`` (a gap of 1000): the constraints within ``INCIDENCE_TIGHT_RTOL``
+      of a vertex are on it, which merges each cluster of vertices that rounding splits apart
+      back into the vertex of the unrounded data, consistently.
+
+    Parameters
+    ----------
+    a, c, L
+        ``(N, h, n)`` rows, ``(N, h)`` offsets and ``(N, n)`` box lengths, in size units.
+    resolved
+        Optional ``(N,)`` counter, incremented by the number of (system, constraint)
+        decisions made in rational arithmetic for each polytope.
+
+    Returns
+    -------
+    The vertices ``(Q, n)`` (a vertex where more than ``n`` constraints meet comes once per
+    system through it), their polytope ``(Q,)`` and the constraints each is on (``(Q, m)``:
+    ``y_i >= 0``, ``y_i <= L_i``, then the rows).
+
+    Raises
+    ------
+    RequestTooLarge
+        When more than ``EXACT_SYSTEMS_MAX`` systems need rational arithmetic.
+    """
+    N, h, n = a.shape
+    m = 2 * n + h
+    points, owners, tights = [], [], []
+    doubtful = np.zeros(N, dtype=bool)
+    # Decided once it is known which polytopes are doubtful: the systems with a close slack or
+    # ill-conditioned (with the constraints to decide exactly, the float solution and incidences),
+    # and the systems singular in floating point, by size k.
+    close: list[tuple[_Systems, NDArray[np.bool_], NDArray[np.float64], NDArray[np.bool_]]] = []
+    singular: list[_Systems] = []
+    for k in range(min(n, h) + 1):
+        for block in _candidate_systems(a, c, L, k):
+            for start in range(0, len(block.poly), _SOLVE_CHUNK):
+                s = block.take(slice(start, start + _SOLVE_CHUNK))
+                y, slack, regular, condition = _float_solutions(a, c, L, s)
+                own = s.own(n, m)
+                lowest = slack.min(axis=1)
+                good = regular & (condition <= CONDITION_MAX)
+                near = good & (lowest >= -INCIDENCE_CLEAR_RTOL)
+                ill = regular & ~good & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-14 * condition))
+                magnitude = np.abs(slack)
+                small = ~own & near[:, None] & (magnitude < INCIDENCE_CLEAR_RTOL)
+                gray = small & (magnitude > INCIDENCE_TIGHT_RTOL)
+                doubtful[s.poly[gray.any(axis=1) | ill]] = True
+                has_small = small.any(axis=1)
+                clear = np.flatnonzero(near & ~has_small)  # every other slack is beyond +INCIDENCE_CLEAR_RTOL
+                points.append(y[clear])
+                owners.append(s.poly[clear])
+                tights.append(own[clear])
+                later = np.flatnonzero(has_small | ill)
+                if len(later):
+                    exact = np.where(ill[later, None], ~own[later], small[later])
+                    close.append((s.take(later), exact, y[later], own[later] | small[later]))
+                if k:
+                    singular.append(s.take(np.flatnonzero(~regular)))
+    exact_sets: list[tuple[_Systems, NDArray[np.bool_]]] = []
+    for s, exact, y, tight in close:
+        clear = ~doubtful[s.poly]
+        points.append(y[clear])  # within INCIDENCE_TIGHT_RTOL of every close constraint
+        owners.append(s.poly[clear])
+        tights.append(tight[clear])
+        exact_sets.append((s.take(np.flatnonzero(~clear)), exact[~clear]))
+    for s in singular:
+        s = s.take(np.flatnonzero(doubtful[s.poly]))
+        if len(s.poly):
+            pattern = a[s.poly[:, None, None], s.rows[:, :, None], s.free[:, None, :]] != 0
+            s = s.take(np.flatnonzero(_structurally_regular(pattern)))
+            exact_sets.append((s, np.ones((len(s.poly), m), dtype=bool)))
+    total = sum(len(s.poly) for s, _ in exact_sets)
+    if total > EXACT_SYSTEMS_MAX:
+        raise RequestTooLarge(
+            f"the exact volumes of {int(doubtful.sum())} failing sets in {n} dimensions with up to {h} rows need "
+            f"{total:,} vertex systems solved in rational arithmetic (limit {EXACT_SYSTEMS_MAX:,.0f}, about 30 s); "
+            "use fewer fingers"
+        )
+    for s, exact in exact_sets:
+        if not len(s.poly):
+            continue
+        X, owner, tight, decided = _exact_decisions(a, c, L, s, exact)
+        if resolved is not None:
+            np.add.at(resolved, s.poly, decided)
+        points.append(X)
         owners.append(owner)
-        tights.append(slack[owner, system] <= INCIDENCE_TIGHT_RTOL)
-    X = np.concatenate(points)
-    owner = np.concatenate(owners)
-    return np.clip(X, 0.0, L[owner]), owner, np.concatenate(tights), flag
+        tights.append(tight)
+    X = np.concatenate(points) if points else np.zeros((0, n))
+    owner = np.concatenate(owners) if owners else np.zeros(0, dtype=np.intp)
+    tight = np.concatenate(tights) if tights else np.zeros((0, m), dtype=bool)
+    return np.clip(X, 0.0, L[owner]), owner, tight
+
+
+#: Systems solved at once in floating point, and in rational arithmetic (bounded memory).
+_SOLVE_CHUNK = 1 << 16
+_EXACT_CHUNK = 4096
+
+
+def _structurally_regular(pattern: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Whether ``(S, k, k)`` nonzero patterns admit a nonzero term of the determinant (a perfect matching).
+
+    A matrix without one is singular whatever its values; the others may be regular however
+    small their determinant. Up to ``k = 7`` every permutation is tried; above, every pattern
+    counts as regular (the exact elimination decides).
+    """
+    S, k, _ = pattern.shape
+    if k > 7:
+        return np.ones(S, dtype=bool)
+    perms = _permutations(k)  # (k!, k)
+    out = np.zeros(S, dtype=bool)
+    step = max(1, (1 << 22) // (len(perms) * k))
+    for start in range(0, S, step):
+        block: NDArray[np.bool_] = pattern[start : start + step]
+        terms: NDArray[np.bool_] = np.all(block[:, np.arange(k), perms], axis=2)
+        out[start : start + step] = terms.any(axis=1)
+    return out
+
+
+@cache
+def _permutations(k: int) -> NDArray[np.intp]:
+    perms = np.array(list(itertools.permutations(range(k))), dtype=np.intp).reshape(-1, k)
+    perms.setflags(write=False)
+    return perms
+
+
+def _exact_decisions(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], systems: _Systems, doubt: NDArray[np.bool_]
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_], NDArray[np.intp]]:
+    """The doubtful decisions of systems of one size ``k``, in exact rational arithmetic on the float data.
+
+    The float data are exact binary fractions: scaled by ``2**E_p`` (one power of two per
+    polytope) every entry of ``a``, ``c`` and ``L`` is an integer. Each system's solution is
+    recomputed exactly, as integers ``P / D`` (fraction-free Gauss-Jordan elimination, all the
+    systems at once on arrays of Python integers), and the slack of every constraint flagged in
+    ``doubt`` (``(S, m)``; a system's own constraints are on it by construction) is evaluated
+    exactly, times ``|D|``. The solution is a vertex when the system is regular and every such
+    slack is ``>= 0`` (the others are clearly positive); it is on the constraints whose slack
+    is ``0``, and on its own.
+
+    Returns
+    -------
+    The vertices (the exact coordinates, correctly rounded to float), their polytope and exact
+    incidences, as :func:`_classified_vertices`; and how many decisions each system took
+    (``(S,)``: its flagged constraints other than its own).
+    """
+    N, h, n = a.shape
+    m = 2 * n + h
+    k = systems.free.shape[1]
+    scale = _binary_exponents(a, c, L)  # (N,) E_p
+    points, owners, tights = [], [], []
+    decided = np.zeros(len(systems.poly), dtype=np.intp)
+    for start in range(0, len(systems.poly), _EXACT_CHUNK):
+        s = systems.take(slice(start, start + _EXACT_CHUNK))
+        p = s.poly
+        S = len(p)
+        E = scale[p]
+        A = _as_integers(a[p], E[:, None, None])  # (S, h, n): a 2^E
+        C = _as_integers(c[p], 2 * E[:, None])  # (S, h): c 2^2E
+        Lh = _as_integers(L[p], E[:, None])  # (S, n): L 2^E
+        index = np.arange(S)[:, None]
+        V = np.where(s.top > 0, Lh[index, s.fixed], 0).astype(object)  # (S, n - k): fixed Y = y 2^E
+        if k:
+            # sum_f A_rf Y_f = C_r - sum_fixed A_ri V_i: the system times 2^2E, in integers.
+            Ar = A[index, s.rows]  # (S, k, n)
+            R = np.empty((S, k, k + 1), dtype=object)
+            R[:, :, :k] = np.take_along_axis(Ar, np.broadcast_to(s.free[:, None, :], (S, k, k)), axis=2)
+            rhs = C[index, s.rows]
+            fixed_columns = np.take_along_axis(Ar, np.broadcast_to(s.fixed[:, None, :], (S, k, n - k)), axis=2)
+            for i in range(n - k):
+                rhs = rhs - fixed_columns[:, :, i] * V[:, i : i + 1]
+            R[:, :, k] = rhs
+            regular, D, P_free = _fraction_free_solve(R)
+        else:
+            regular = np.ones(S, dtype=bool)
+            D = np.ones(S, dtype=object)
+            P_free = np.zeros((S, 0), dtype=object)
+        P = np.empty((S, n), dtype=object)  # Y_i = P_i / D
+        P[index, s.fixed] = V * D[:, None]
+        P[index, s.free] = P_free
+        sign = np.where(D < 0, -1, 1).astype(object)[:, None]
+        slack = np.empty((S, m), dtype=object)  # exact slacks times |D| (and a power of two)
+        slack[:, :n] = P * sign
+        slack[:, n : 2 * n] = (Lh * D[:, None] - P) * sign
+        rows_part = C * D[:, None]
+        for i in range(n):
+            rows_part = rows_part - A[:, :, i] * P[:, None, i]
+        slack[:, 2 * n :] = rows_part * sign
+        own = s.own(n, m)
+        flags = doubt[start : start + S] & ~own
+        decided[start : start + S] = flags.sum(axis=1)
+        negative = np.where(flags, slack < 0, False)
+        zero = np.where(flags, slack == 0, False)
+        kept = np.flatnonzero(regular & ~negative.any(axis=1))
+        if not len(kept):
+            continue
+        denominator = D[kept] * np.array([1 << e for e in E[kept].tolist()], dtype=object)
+        points.append((P[kept] / denominator[:, None]).astype(float))  # int / int rounds correctly
+        owners.append(p[kept])
+        tights.append(own[kept] | zero[kept])
+    if not points:
+        return np.zeros((0, n)), np.zeros(0, dtype=np.intp), np.zeros((0, m), dtype=bool), decided
+    return np.concatenate(points), np.concatenate(owners), np.concatenate(tights), decided
+
+
+def _binary_exponents(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.intp]:
+    """``(N,)`` the least ``E >= 0`` with every entry of a polytope's ``a``, ``c``, ``L`` times ``2**E`` whole."""
+    N = len(a)
+    values = np.concatenate([a.reshape(N, -1), c.reshape(N, -1), L.reshape(N, -1)], axis=1)
+    _, e = np.frexp(values)
+    need = np.where(values != 0, 53 - e, 0)  # values = (m 2^53) 2^(e - 53), m 2^53 an integer
+    return np.maximum(need.max(axis=1), 0).astype(np.intp)
+
+
+def _as_integers(x: NDArray[np.float64], E: NDArray[np.intp]) -> NDArray[np.object_]:
+    """``x * 2**E`` as Python integers (exact: ``E`` is at least the binary exponent of every entry)."""
+    mantissa, e = np.frexp(x)
+    whole = (mantissa * 2.0**53).astype(np.int64).astype(object)
+    shift = (e - 53 + E).astype(object)  # >= 0 for the scales of _binary_exponents (2E for products)
+    return np.asarray(np.left_shift(whole, shift), dtype=object)
+
+
+def _fraction_free_solve(
+    R: NDArray[np.object_],
+) -> tuple[NDArray[np.bool_], NDArray[np.object_], NDArray[np.object_]]:
+    """Exact solutions of integer systems ``[M | r]`` (``(S, k, k + 1)`` Python integers).
+
+    Fraction-free Gauss-Jordan elimination (Bareiss): after step ``j`` every entry is a
+    ``(j + 1)``-minor, so the divisions by the previous pivot are exact; at the end each
+    diagonal entry is ``D = ±det M`` and the last column is ``D x``.
+
+    Returns
+    -------
+    Whether each system is regular, ``D`` ``(S,)`` and ``D x`` ``(S, k)`` (garbage when singular).
+    """
+    S, k, _ = R.shape
+    R = R.copy()
+    index = np.arange(S)
+    regular = np.ones(S, dtype=bool)
+    previous = np.ones(S, dtype=object)
+    for col in range(k):
+        nonzero = R[:, col:, col] != 0
+        has = nonzero.any(axis=1)
+        regular &= has
+        pivot = col + np.argmax(nonzero, axis=1)
+        swap = pivot != col
+        if swap.any():
+            s = index[swap]
+            head = R[s, pivot[swap]].copy()
+            R[s, pivot[swap]] = R[s, col]
+            R[s, col] = head
+        R[~has, col, col] = 1  # a singular system: any pivot, its answer is discarded
+        piv = R[:, col, col]
+        head = R[:, col, :]
+        for i in range(k):
+            if i == col:
+                continue
+            factor = R[:, i, col]
+            R[:, i, :] = (piv[:, None] * R[:, i, :] - factor[:, None] * head) // previous[:, None]
+        previous = piv.copy()
+    return regular, R[:, k - 1, k - 1], R[:, :, k]
 
 
 def _merged_by_incidence(
@@ -635,12 +1016,14 @@ def _merged_by_incidence(
     return BoxVertices(X, owner, first, count, np.arange(len(X)) - first[owner], tight)
 
 
-def polytope_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.float64]:
+def polytope_volumes(
+    a: ArrayLike, c: ArrayLike, L: ArrayLike, *, resolved: NDArray[np.intp] | None = None
+) -> NDArray[np.float64]:
     """Exact volumes of ``N`` polytopes ``{y in [0, L] : a_j . y <= c_j}`` with unit rows.
 
     Slicing (:func:`slice_volumes`) in up to 3 dimensions; above, the pulling triangulation
-    on exact incidences, and slicing for the polytopes whose decisions are not clear-cut
-    (see ``CONDITION_MAX``).
+    of the vertices, with every incidence and feasibility decision that rounding could flip
+    made in rational arithmetic (:func:`_classified_vertices`).
 
     Parameters
     ----------
@@ -650,10 +1033,19 @@ def polytope_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.flo
         ``(N, h)`` offsets.
     L
         ``(N, n)`` box lengths, in units of the object's size.
+    resolved
+        Optional ``(N,)`` integer counter (4 or more dimensions): incremented by the number of
+        decisions made in rational arithmetic for each polytope.
 
     Returns
     -------
     ``(N,)`` volumes (0 for empty or flat polytopes).
+
+    Raises
+    ------
+    RequestTooLarge
+        When the work is estimated beyond about 30 s or 1 GB (``TRIANGULATION_WORK_MAX``,
+        ``EXACT_SYSTEMS_MAX``).
     """
     a = np.asarray(a, dtype=float)
     c = np.asarray(c, dtype=float)
@@ -661,18 +1053,8 @@ def polytope_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.flo
     N, h, n = a.shape
     if n <= 3:
         return slice_volumes(a, c, L)
-    out = np.zeros(N)
-    systems = sum(len(t[0]) for t in box_systems(n, h))
-    block = max(1, _BLOCK_BYTES // (8 * systems * (4 * n + 2 * h + 8)))
-    for start in range(0, N, block):
-        sl = slice(start, start + block)
-        count = len(a[sl])
-        X, owner, tight, flag = _classified_vertices(a[sl], c[sl], L[sl])
-        out[sl] = _pulling_volumes(_merged_by_incidence(X, owner, tight, count), count, n)
-        unclear = np.flatnonzero(flag)
-        if len(unclear):
-            out[start + unclear] = slice_volumes(a[sl][unclear], c[sl][unclear], L[sl][unclear])
-    return out
+    X, owner, tight = _classified_vertices(a, c, L, resolved)
+    return _pulling_volumes(_merged_by_incidence(X, owner, tight, N), N, n)
 
 
 # ============================================================================ one candidate

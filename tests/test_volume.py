@@ -193,7 +193,7 @@ def test_mixed_signs_are_refused():
         )
 
 
-@pytest.mark.parametrize("scale", [1e-100, 1e-30, 1e30, 1e100])
+@pytest.mark.parametrize("scale", [2e-100, 1e-30, 1e30, 1e100])  # sizes within 1e-100..1e100
 def test_fill_fractions_do_not_depend_on_scale(scale):
     unit = polygon("star", 10, 9)
     big = polygon("star", 10, 9, scale=scale)
@@ -214,9 +214,10 @@ def test_fill_fractions_do_not_depend_on_scale(scale):
 
 
 def test_an_unrepresentable_volume_is_refused_not_wrong():
-    """At a scale of 1e-150 a 3-finger region's volume is about 1e-450: no float holds it."""
-    shape = polygon("star", 8, 9, scale=1e-150)
-    candidate = gr.analyze(shape, 3, 0.5).candidates[0]
+    """At a scale of 2e-100 (sizes below 1e-100 are refused) a 4-finger region's volume is about
+    1e-400: no float holds it, but its fill fraction is exact."""
+    shape = polygon("star", 8, 9, scale=2e-100)
+    candidate = gr.analyze(shape, 4, 0.5).candidates[0]
     unit = gr.Candidate(polygon("star", 8, 9), candidate.edges, 0.5)
     assert candidate.region.fill_fraction == pytest.approx(unit.region.fill_fraction, abs=1e-12)
     with pytest.raises(gr.InvalidInput, match="outside the range of a float"):
