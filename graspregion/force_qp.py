@@ -16,9 +16,9 @@ objective is ``|x|^2`` with ``x = (N_1, T_1, ..., N_n, T_n)``, the equilibrium i
 finger's frame). The method is the **Goldfarb-Idnani dual active-set method** (the algorithm of
 ``quadprog``), chosen because
 
-* it is *finite and monotone*: it starts from the equality-only minimum norm point and adds one
-  violated half-plane at a time (dropping one when its multiplier would turn negative), the
-  objective rising strictly at each full step, so it cannot cycle -- a plain semismooth Newton
+* it is *finite and monotone*: from a dual-feasible face (below) it adds one violated
+  half-plane at a time (dropping one when its multiplier would turn negative), the objective
+  rising strictly at each full step, so it cannot cycle -- a plain semismooth Newton
   (primal-dual active set) iteration on the same problem was tried first and cycles on ~25 % of
   placements;
 * it needs *no feasible starting point* and *proves infeasibility* by itself: when the violated
@@ -31,13 +31,30 @@ finger's frame). The method is the **Goldfarb-Idnani dual active-set method** (t
   projection onto the null space of the active normals is ``P (v - A' theta)`` with the same
   3 x 3 matrix. Nothing is ever larger than 3 x 3, whatever the number of fingers.
 
+Starting face
+-------------
+Any face whose minimum-norm point has non-negative multipliers is a valid start: the iteration
+reaches the same optimum from it (the QP is strictly convex, and the answer is re-solved on the
+final face and certified), so the start changes the time, never the answer. In order:
+
+* warm (:meth:`ForceSolver.solve`): the previous call's active set, when it is dual feasible at
+  the new placement (and accepted outright when it certifies as it stands: one 3 x 3 solve);
+* cold, with 3 or more fingers and the minimum normal force not dominated by the load
+  (``m >= 0.5`` in scaled units, the common case of a hand holding a weight): "every finger
+  presses with exactly ``m``" (``J = sum_i b_i b_i'``, one 3 x 3 solve), less the fingers whose
+  multiplier is negative there, then less any half-plane whose multiplier is negative on the face
+  found. This saves most of the iterations from the empty face, which adds the ``N_i >= m``
+  half-planes one at a time;
+* otherwise the empty face: the equality-only minimum norm point.
+
 The batch solver runs the iteration in lockstep over placements with index sets (each
 placement's arithmetic is elementwise, in ``(n, m)`` finger-major arrays, so a placement's
-answer does not depend on its neighbours: no cross-talk); the single-placement solver runs
-the same iteration in plain Python floats, which for these tiny problems is several times faster
-than any numpy call. :class:`ForceSolver` precomputes everything that does not depend on the
-placement and warm-starts from the previous active set (one 3 x 3 solve and a KKT check when
-the active set has not changed).
+answer does not depend on its neighbours: no cross-talk), from the same starting faces; each
+finger's ``A_i P A_i'`` is computed once per face kind and placement, and the 3 x 3 matrix is
+updated by the one finger whose face changes at each step. The single-placement solver runs the
+same iteration in plain Python floats, which for these tiny problems is several times faster than
+any numpy call. :class:`ForceSolver` precomputes everything that does not depend on the
+placement.
 
 Scaling
 -------
@@ -77,7 +94,7 @@ import math
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -92,7 +109,7 @@ from .tolerances import (
     FARKAS_RECESSION_RTOL,
     FORCE_RTOL,
     LENGTH_RTOL,
-    POLISH_ACTIVE_RTOL,
+    MU_MAX,
 )
 
 #: Iterations after which the active-set method gives up (and falls back); it has never taken
@@ -177,7 +194,7 @@ class ForceBatch:
         Each key of :data:`RESIDUAL_KEYS` maps to an ``(m,)`` array (NaN where not held), plus
         ``"farkas_gap"`` (NaN where held).
     status
-        ``(m,)`` array of status strings.
+        ``(m,)`` array of status strings (as :attr:`ForceSolution.status`).
     fallback
         ``(m,)`` bool: which placements needed the fallback.
     iterations
@@ -192,7 +209,7 @@ class ForceBatch:
     forces: NDArray[np.float64]
     norm2: NDArray[np.float64]
     residuals: dict[str, NDArray[np.float64]]
-    status: NDArray[np.str_]
+    status: NDArray[Any]  # of str (numpy's str_ dtype)
     fallback: NDArray[np.bool_]
     iterations: NDArray[np.int64]
     reasons: dict[int, str] = field(default_factory=dict)
@@ -200,58 +217,116 @@ class ForceBatch:
 
 
 # -------------------------------------------------------------------------------- per-finger tables
-def _tables(mu: float, m: float) -> dict[str, tuple]:
+_Triple = tuple[float, float, float]
+_R3 = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+_Pair = tuple[float, float]
+#: One finger at one placement, ``(nx, ny, tx, ty, q, alpha)``: its columns of ``A`` are
+#: ``a = (nx, ny, alpha)`` (normal force) and ``b = (tx, ty, q)`` (tangential force).
+_Row = tuple[float, float, float, float, float, float]
+#: A symmetric 3 x 3 matrix by its upper triangle ``(J00, J01, J02, J11, J12, J22)``.
+_Six = tuple[float, float, float, float, float, float]
+_ZERO6: _Six = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+#: The per-finger constants ``(nx, ny, tx, ty, p, sg, q)``: ``alpha = p + l sg``.
+_Finger = tuple[float, float, float, float, float, float, float]
+
+
+class _Table(NamedTuple):
     """Per active-pattern data of one finger, indexed by ``code = bit0 + 2 bit1 + 4 bit2``.
 
     Half-planes (``c_j . x_i >= d_j``): ``c0 = (1, 0), d0 = m``; ``c1 = (mu, -1)/k``,
-    ``c2 = (mu, 1)/k``, ``d1 = d2 = 0``, ``k = sqrt(1 + mu^2)``. For each code: the projector
-    ``P`` onto the face's directions (``pNN, pNT, pTT``), its offset ``o`` (``oN, oT``), and
-    ``R`` (3 x 2) giving the active multipliers of a vector ``v`` in the span of the active
-    normals (``v = sum_j r_j c_j``). Invalid codes (7, or rows 1-2 with ``mu = 0``) have NaN.
+    ``c2 = (mu, 1)/k``, ``d1 = d2 = 0``, ``k = sqrt(1 + mu^2)``. For each code: the kind of the
+    face (0 the whole plane, 1 a line of direction ``e``, 2 a point, -1 an invalid code), its
+    offset ``o``, its projector ``p = (pNN, pNT, pTT)`` (NaN when invalid), and ``r`` (3 x 2),
+    giving the active multipliers of a vector ``v`` in the span of the active normals
+    (``v = sum_j r_j c_j``), also listed as ``act``: per code, ``(j, r_j, c_j)`` of each active
+    half-plane. For ``mu = 0`` only ``c0`` is a half-plane (``T = 0`` is built in).
     """
+
+    mu: float
+    m: float
+    muk: float
+    ck: float
+    rows: int
+    c: _R3
+    kind: tuple[int, ...]
+    e: tuple[_Pair, ...]
+    o: tuple[_Pair, ...]
+    p: tuple[tuple[float, float, float], ...]
+    r: tuple[_R3, ...]
+    act: tuple[tuple[tuple[int, float, float, float, float], ...], ...]
+
+
+def _table(mu: float, m: float) -> _Table:
+    """The :class:`_Table` of friction ``mu`` and scaled minimum normal force ``m``."""
     nan = math.nan
-    k = math.sqrt(1.0 + mu * mu)
-    c = ((1.0, 0.0), (mu / k, -1.0 / k), (mu / k, 1.0 / k))
-    P = [None] * 8
-    O = [None] * 8
-    R = [None] * 8
-    zero3 = ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0))
-    bad = ((nan, nan, nan), (nan, nan), ((nan, nan),) * 3)
+    zero: _Pair = (0.0, 0.0)
+    zero3: _R3 = (zero, zero, zero)
+    bad3: _R3 = ((nan, nan), (nan, nan), (nan, nan))
+    badp = (nan, nan, nan)
     if mu == 0.0:
-        P[0], O[0], R[0] = (1.0, 0.0, 0.0), (0.0, 0.0), zero3
-        P[1], O[1], R[1] = (0.0, 0.0, 0.0), (m, 0.0), ((1.0, 0.0), (0.0, 0.0), (0.0, 0.0))
-        for code in range(2, 8):
-            P[code], O[code], R[code] = bad
-    else:
-        P[0], O[0], R[0] = (1.0, 0.0, 1.0), (0.0, 0.0), zero3
-        P[1], O[1], R[1] = (0.0, 0.0, 1.0), (m, 0.0), ((1.0, 0.0), (0.0, 0.0), (0.0, 0.0))
-        for code, row, (eN, eT) in ((2, 1, (1.0 / k, mu / k)), (4, 2, (1.0 / k, -mu / k))):
-            P[code] = (eN * eN, eN * eT, eT * eT)
-            O[code] = (0.0, 0.0)
-            rows = [(0.0, 0.0)] * 3
-            rows[row] = c[row]
-            R[code] = tuple(rows)
-        for code, (j1, j2), vertex in ((3, (0, 1), (m, mu * m)), (5, (0, 2), (m, -mu * m)), (6, (1, 2), (0.0, 0.0))):
-            (a11, a21), (a12, a22) = c[j1], c[j2]  # columns c_j1, c_j2
-            det = a11 * a22 - a12 * a21
-            rows = [(0.0, 0.0)] * 3
-            rows[j1] = (a22 / det, -a12 / det)
-            rows[j2] = (-a21 / det, a11 / det)
-            P[code], O[code], R[code] = (0.0, 0.0, 0.0), vertex, tuple(rows)
-        P[7], O[7], R[7] = bad
-    K = []
-    for code in range(8):
-        pNN, pNT, pTT = P[code]
-        if pNN != pNN:
-            K.append((-1, None))
-        elif pNN == 1.0 and pTT == 1.0:
-            K.append((0, None))
-        elif pNN == 0.0 and pNT == 0.0 and pTT == 0.0:
-            K.append((2, None))
-        else:  # rank one e e': recover e exactly from the construction
-            e = {1: (0.0, 1.0), 2: (1.0 / k, mu / k), 4: (1.0 / k, -mu / k)}[code] if mu > 0 else (1.0, 0.0)
-            K.append((1, e))
-    return {"c": c, "P": tuple(P), "O": tuple(O), "R": tuple(R), "K": tuple(K), "k": k}
+        c: _R3 = ((1.0, 0.0), (0.0, -1.0), (0.0, 1.0))
+        return _Table(
+            mu,
+            m,
+            0.0,
+            1.0,
+            1,
+            c,
+            (1, 2) + (-1,) * 6,
+            ((1.0, 0.0),) + (zero,) * 7,
+            (zero, (m, 0.0)) + (zero,) * 6,
+            ((1.0, 0.0, 0.0), (0.0, 0.0, 0.0)) + (badp,) * 6,
+            (zero3, ((1.0, 0.0), zero, zero)) + (bad3,) * 6,
+            ((), ((0, 1.0, 0.0, 1.0, 0.0),)) + ((),) * 6,
+        )
+    k = math.sqrt(1.0 + mu * mu)
+    muk, ck = mu / k, 1.0 / k
+    c0, c1, c2 = (1.0, 0.0), (muk, -ck), (muk, ck)
+    e2, e4 = (ck, muk), (ck, -muk)  # directions of the lines mu N = T and mu N = -T
+    h, hm = 0.5 * k, 0.5 * k / mu
+    # r of the vertices, from v = sum_j r_j c_j solved by hand: (m, mu m) has c0, c1 active,
+    # (m, -mu m) c0, c2, and the apex c1, c2.
+    return _Table(
+        mu,
+        m,
+        muk,
+        ck,
+        3,
+        (c0, c1, c2),
+        (0, 1, 1, 2, 1, 2, 2, -1),
+        (zero, (0.0, 1.0), e2, zero, e4, zero, zero, zero),
+        (zero, (m, 0.0), zero, (m, mu * m), zero, (m, -mu * m), zero, zero),
+        (
+            (1.0, 0.0, 1.0),
+            (0.0, 0.0, 1.0),
+            (ck * ck, ck * muk, muk * muk),
+            (0.0, 0.0, 0.0),
+            (ck * ck, -ck * muk, muk * muk),
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            badp,
+        ),
+        (
+            zero3,
+            (c0, zero, zero),
+            (zero, c1, zero),
+            ((1.0, mu), (0.0, -k), zero),
+            (zero, zero, c2),
+            ((1.0, -mu), zero, (0.0, k)),
+            (zero, (hm, -h), (hm, h)),
+            bad3,
+        ),
+        (
+            (),
+            ((0, 1.0, 0.0, 1.0, 0.0),),
+            ((1, muk, -ck, muk, -ck),),
+            ((0, 1.0, mu, 1.0, 0.0), (1, 0.0, -k, muk, -ck)),
+            ((2, muk, ck, muk, ck),),
+            ((0, 1.0, -mu, 1.0, 0.0), (2, 0.0, k, muk, ck)),
+            ((1, hm, -h, muk, -ck), (2, hm, h, muk, ck)),
+            (),
+        ),
+    )
 
 
 def _scale_wrench(
@@ -270,6 +345,49 @@ def _scale_wrench(
     tau = wt / M0 / size - (c[0] * sy - c[1] * sx) / size  # torque about c, eq. 3, scaled
     M1 = max(min_normal / M0, abs(sx), abs(sy), abs(tau))
     return M0 * M1, (-sx / M1, -sy / M1, -tau / M1), min_normal / M0 / M1
+
+
+def _check_placement(
+    l: object, n: int, lengths: Sequence[float] | None, tol: float, edges: Sequence[int]
+) -> list[float]:
+    """One placement as ``n`` plain floats, each within ``tol`` of its edge (then clipped onto it)."""
+    seq: Any = l.tolist() if isinstance(l, np.ndarray) else l
+    try:
+        values = [float(v) for v in seq]
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidInput(f"placement must be a sequence of {n} numbers, got {l!r}") from None
+    if len(values) != n:
+        raise InvalidInput(f"placement must have {n} coordinates (one per finger), got shape ({len(values)},)")
+    for i, v in enumerate(values):
+        if not -math.inf < v < math.inf:
+            raise InvalidInput(f"placement coordinates must be finite, got {values}")
+        if lengths is not None:
+            L = lengths[i]
+            if v < 0.0:
+                if v < -tol:
+                    raise InvalidInput(
+                        f"placement l[{i}] = {v:g} is outside edge {edges[i]}, whose positions run from 0 to {L:g}"
+                    )
+                values[i] = 0.0
+            elif v > L:
+                if v > L + tol:
+                    raise InvalidInput(
+                        f"placement l[{i}] = {v:g} is outside edge {edges[i]}, whose positions run from 0 to {L:g}"
+                    )
+                values[i] = L
+    return values
+
+
+def _check_wrench(wrench: object) -> _Triple:
+    """The wrench as three finite plain floats."""
+    seq: Any = wrench.tolist() if isinstance(wrench, np.ndarray) else wrench
+    try:
+        wx, wy, wt = (float(v) for v in seq)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidInput(f"wrench must be three finite numbers (fx, fy, torque), got {wrench!r}") from None
+    if not (-math.inf < wx < math.inf and -math.inf < wy < math.inf and -math.inf < wt < math.inf):
+        raise InvalidInput(f"wrench must be three finite numbers (fx, fy, torque), got {wrench!r}")
+    return wx, wy, wt
 
 
 # ------------------------------------------------------------------------------------ the solver
@@ -311,6 +429,29 @@ class ForceSolver:
     >>> answer.held, answer.status
     (True, 'optimal')
     """
+
+    n: int
+    edges: tuple[int, ...]
+    mu: float
+    min_normal: float
+    size: float
+    fallback: bool
+    normals: NDArray[np.float64]
+    tangents: NDArray[np.float64]
+    starts: NDArray[np.float64]
+    reference_point: NDArray[np.float64]
+    lengths: NDArray[np.float64] | None
+    _fingers: tuple[_Finger, ...]
+    _tables: dict[float, _Table]
+    _lengths_list: tuple[float, ...] | None
+    _tol_l: float
+    _c: tuple[float, float]
+    #: This thread's warm start (``codes``); None for the one-shot solvers of :func:`solve_forces`.
+    _local: threading.local | None
+    _columns: tuple[NDArray[np.float64], ...]
+    _p: NDArray[np.float64]
+    _sg: NDArray[np.float64]
+    _q: NDArray[np.float64]
 
     def __init__(
         self, polygon: Any, edges: Sequence[int], mu: float, *, min_normal: float = 1.0, fallback: bool = True
@@ -383,7 +524,7 @@ class ForceSolver:
         self._sg = cross(tan, nrm) / size
         self._q = cross(r0 - c, tan) / size
         self._c = (float(c[0]), float(c[1]))
-        self._tables_m: dict[float, dict[str, Any]] = {}
+        self._tables = {}
         # Plain-float copies for the scalar path.
         self._fingers = tuple(
             (
@@ -405,74 +546,54 @@ class ForceSolver:
         )
 
     @classmethod
-    def _light(cls, polygon: Any, edges: tuple[int, ...], mu: float, min_normal: float) -> ForceSolver:
-        """A solver for :meth:`solve` only, built in plain floats (inputs already checked)."""
+    def _light(
+        cls, polygon: Any, edges: tuple[int, ...], mu: float, min_normal: float, values: Sequence[float]
+    ) -> tuple[ForceSolver, list[_Row]]:
+        """A solver for one cold solve (inputs already checked), and the rows of placement ``values``.
+
+        Built in plain floats; it has no warm start (``_local`` is None) and no ``lengths``.
+        """
         self = cls.__new__(cls)
-        c = polygon.reference_point.tolist()
+        cx, cy = polygon.reference_point.tolist()
         size = polygon.size
         normals = polygon.inward_normals.tolist()
         directions = polygon.edge_directions.tolist()
         starts = polygon.edge_starts.tolist()
-        fingers = []
-        for e in edges:
+        fingers: list[_Finger] = []
+        rows: list[_Row] = []
+        for e, v in zip(edges, values, strict=True):
             nx, ny = normals[e]
             tx, ty = directions[e]
-            dx, dy = starts[e][0] - c[0], starts[e][1] - c[1]
-            fingers.append(
-                (nx, ny, tx, ty, (dx * ny - dy * nx) / size, (tx * ny - ty * nx) / size, (dx * ty - dy * tx) / size)
-            )
+            sx, sy = starts[e]
+            dx, dy = sx - cx, sy - cy
+            p, sg, q = (dx * ny - dy * nx) / size, (tx * ny - ty * nx) / size, (dx * ty - dy * tx) / size
+            fingers.append((nx, ny, tx, ty, p, sg, q))
+            rows.append((nx, ny, tx, ty, q, p + v * sg))
         self.n = len(edges)
         self.edges = edges
         self.mu, self.min_normal, self.size = mu, min_normal, size
-        self._c = (c[0], c[1])
+        self._c = (cx, cy)
         self._fingers = tuple(fingers)
-        self._tables_m = {}
+        self._tables = {}
         self._lengths_list = None
         self._tol_l = LENGTH_RTOL * size
-        self._local = threading.local()
+        self._local = None
         self.fallback = True
-        return self
+        return self, rows
 
     # ------------------------------------------------------------------------------ helpers
-    def _tables(self, m: float) -> dict:
-        # Cached per scaled min_normal; values are immutable and a race only recomputes them.
-        tab = self._tables_m.get(m)
+    def _table(self, m: float) -> _Table:
+        # Cached per scaled min_normal on the instance; values are immutable and a race between
+        # threads only computes one twice.
+        tab = self._tables.get(m)
         if tab is None:
-            tab = _tables(self.mu, m)
-            if len(self._tables_m) < 64:
-                self._tables_m[m] = tab
+            tab = _table(self.mu, m)
+            if len(self._tables) < 64:
+                self._tables[m] = tab
         return tab
 
     def _check_l(self, l: ArrayLike) -> list[float]:
-        try:
-            values = [float(v) for v in l]  # type: ignore[union-attr]
-        except (TypeError, ValueError, OverflowError):
-            raise InvalidInput(f"placement must be a sequence of {self.n} numbers, got {l!r}") from None
-        if len(values) != self.n:
-            raise InvalidInput(f"placement must have {self.n} coordinates (one per finger), got {len(values)}")
-        lengths = self._lengths_list
-        tol = self._tol_l
-        for i, v in enumerate(values):
-            if not math.isfinite(v):
-                raise InvalidInput(f"placement coordinates must be finite, got {values}")
-            if lengths is not None:
-                L = lengths[i]
-                if v < -tol or v > L + tol:
-                    raise InvalidInput(
-                        f"placement l[{i}] = {v:g} is outside edge {self.edges[i]}, whose positions run from 0 to {L:g}"
-                    )
-                values[i] = 0.0 if v < 0.0 else (L if v > L else v)
-        return values
-
-    @staticmethod
-    def _check_wrench(wrench: ArrayLike) -> tuple[float, float, float]:
-        try:
-            wx, wy, wt = (float(v) for v in wrench)  # type: ignore[union-attr]
-        except (TypeError, ValueError, OverflowError):
-            raise InvalidInput(f"wrench must be three finite numbers (fx, fy, torque), got {wrench!r}") from None
-        if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wt)):
-            raise InvalidInput(f"wrench must be three finite numbers (fx, fy, torque), got {wrench!r}")
-        return wx, wy, wt
+        return _check_placement(l, self.n, self._lengths_list, self._tol_l, self.edges)
 
     # ------------------------------------------------------------------------------ one placement
     def solve(self, l: ArrayLike, wrench: ArrayLike = (0.0, 0.0, 0.0), *, warm_start: bool = True) -> ForceSolution:
@@ -485,75 +606,103 @@ class ForceSolver:
         wrench
             External wrench ``(w_x, w_y, w_tau)``, the torque about the origin.
         warm_start
-            Try the previous call's active set first (one 3 x 3 solve when it still holds).
+            Try the previous call's active set first (this thread's): one 3 x 3 solve and a KKT
+            check when it still holds, and otherwise the iteration's starting face when it is
+            dual feasible. The answer does not depend on it, only the time.
 
         Returns
         -------
         ForceSolution
         """
         values = self._check_l(l)
-        w = self._check_wrench(wrench)
+        w = _check_wrench(wrench)
         M, b, m = _scale_wrench(w, self._c, self.size, self.min_normal)
-        n = self.n
         if M == 0.0:
             return ForceSolution(
-                True, np.zeros((n, 2)), 0.0, dict.fromkeys(RESIDUAL_KEYS, 0.0), STATUS_OPTIMAL, "trivial"
+                True, np.zeros((self.n, 2)), 0.0, dict.fromkeys(RESIDUAL_KEYS, 0.0), STATUS_OPTIMAL, "trivial"
             )
-        if not math.isfinite(M):
-            return _refusal(n, f"the load's magnitude {M:g} overflows double precision")
-        tab = self._tables(m)
-        fingers = self._fingers
-        alpha = [f[4] + values[i] * f[5] for i, f in enumerate(fingers)]
+        if not M < math.inf:
+            return _refusal(self.n, f"the load's magnitude {M:g} overflows double precision")
+        return self._solve_scaled(values, _rows(self._fingers, values), w, M, b, m, warm_start)
+
+    def _solve_scaled(
+        self,
+        values: list[float],
+        rows: list[_Row],
+        w: _Triple,
+        M: float,
+        b: _Triple,
+        m: float,
+        warm_start: bool,
+    ) -> ForceSolution:
+        """:meth:`solve` once the inputs are checked and the problem scaled."""
+        tab = self._table(m)
         local = self._local
-        warm = getattr(local, "codes", None) if warm_start else None
-        result = residuals = None
-        method = "active-set"
-        state = (0, 0)
+        warm: tuple[int, ...] | None = getattr(local, "codes", None) if warm_start else None
         if warm is not None:
-            result = _face_scalar(fingers, alpha, b, m, tab, warm)
-            if result is not None:
-                residuals = _kkt_scalar(result, fingers, alpha, b, m, tab, warm)
+            cert = _certify_scalar(rows, b, m, tab, warm)
+            if cert is not None:
+                res = cert[2]
                 # the warm active set must be optimal exactly as the iteration would find it
-                if residuals[2] <= ACTIVE_SET_ADD_RTOL and residuals[3] <= ACTIVE_SET_ADD_RTOL and max(residuals) <= FORCE_RTOL:
-                    codes = warm
-                    method = "warm-start"
-                else:
-                    result = None
-        if result is None:
-            state = _gi_scalar(fingers, alpha, b, m, tab, warm)
-        iterations = state[1]
-        if state[0] == 1:
-            codes = state[2]
-            if iterations == 0 and warm is not None:
-                method = "warm-start"
-            result = state[3] or _face_scalar(fingers, alpha, b, m, tab, codes)
-            if result is not None:
-                residuals = _kkt_scalar(result, fingers, alpha, b, m, tab, codes)
-                if not max(residuals) <= FORCE_RTOL:
-                    result = None
-        elif state[0] == 2:
-            local.codes = None
-            sol = _certify_infeasible(self, alpha, b, m, state[2], iterations)
+                if res[2] <= ACTIVE_SET_ADD_RTOL and res[3] <= ACTIVE_SET_ADD_RTOL and max(res) <= FORCE_RTOL:
+                    return self._held(M, rows, cert, "warm-start", 0)
+        state = _gi_scalar(rows, b, m, tab, warm)
+        status, iterations = state[0], state[1]
+        if status == 1:
+            codes = tuple(state[2])
+            cert = _certify_scalar(rows, b, m, tab, codes)
+            if cert is not None and max(cert[2]) <= FORCE_RTOL:
+                if local is not None:
+                    local.codes = codes
+                return self._held(
+                    M, rows, cert, "warm-start" if iterations == 0 and warm is not None else "active-set", iterations
+                )
+        elif status == 2:
+            if local is not None:
+                local.codes = None
+            sol = _certify_infeasible(self.n, rows, b, m, self.mu, state[2], iterations)
             if sol is not None:
                 return sol
-        if result is not None:
-            local.codes = codes
-            xN, xT = result[1], result[2]
-            forces = np.empty((n, 2))
-            total = 0.0
-            for i, f in enumerate(fingers):
-                N, T = xN[i], xT[i]
-                forces[i, 0] = M * (N * f[0] + T * f[2])
-                forces[i, 1] = M * (N * f[1] + T * f[3])
-                total += N * N + T * T
-            norm2 = M * M * total  # may overflow to inf while the forces themselves are finite
-            if not np.isfinite(forces).all():
-                return _refusal(n, f"the forces (about {math.sqrt(total):g} x {M:g}) overflow double precision")
-            return ForceSolution(
-                True, forces, norm2, dict(zip(RESIDUAL_KEYS, residuals)), STATUS_OPTIMAL, method, False, iterations
-            )
-        local.codes = None
+        if local is not None:
+            local.codes = None
         return self._fallback_one(values, w, M, b, m, iterations)
+
+    def _held(
+        self, M: float, rows: Sequence[_Row], cert: tuple[list[float], list[float], _Residuals], method: str, its: int
+    ) -> ForceSolution:
+        """The held answer in the world frame, from a certified face solution in scaled units."""
+        xN, xT, residuals = cert
+        flat: list[float] = []
+        total = 0.0
+        peak = 0.0
+        for (nx, ny, tx, ty, _, _), N, T in zip(rows, xN, xT, strict=True):
+            fx = M * (N * nx + T * tx)
+            fy = M * (N * ny + T * ty)
+            flat.append(fx)
+            flat.append(fy)
+            total += N * N + T * T
+            if not (fx - fx == 0.0 and fy - fy == 0.0):  # inf or NaN
+                peak = math.inf
+        if not peak < math.inf:
+            return _refusal(self.n, f"the forces (about {math.sqrt(total):g} x {M:g}) overflow double precision")
+        norm2 = M * M * total  # may overflow to inf while the forces themselves are finite
+        forces = np.array(flat).reshape(self.n, 2)
+        return ForceSolution(
+            True,
+            forces,
+            norm2,
+            {
+                "stationarity": residuals[0],
+                "equality": residuals[1],
+                "cone": residuals[2],
+                "dual": residuals[3],
+                "complementarity": residuals[4],
+            },  # RESIDUAL_KEYS
+            STATUS_OPTIMAL,
+            method,
+            False,
+            its,
+        )
 
     # ------------------------------------------------------------------------------ many placements
     def solve_batch(self, placements: ArrayLike, wrench: ArrayLike = (0.0, 0.0, 0.0)) -> ForceBatch:
@@ -584,7 +733,7 @@ class ForceSolver:
                     f"from 0 to {self.lengths[i]:g}"
                 )
             L = np.clip(L, 0.0, self.lengths)
-        w = self._check_wrench(wrench)
+        w = _check_wrench(wrench)
         M, b, m = _scale_wrench(w, self._c, self.size, self.min_normal)
         count, n = L.shape
         forces = np.full((count, n, 2), np.nan)
@@ -629,7 +778,7 @@ class ForceSolver:
                 elif "farkas_gap" in sol.residuals:
                     res["farkas_gap"][k] = sol.residuals["farkas_gap"]
             return ForceBatch(held, forces, norm2, res, status.astype(str), used_fallback, iterations, reasons)
-        tab = self._tables(m)
+        tab = self._table(m)
         alpha = self._p[:, None] + L.T * self._sg[:, None]  # (n, count)
         parts = [_solve_arrays(self, alpha[:, s : s + _CHUNK], b, m, tab) for s in range(0, count, _CHUNK)]
         if len(parts) == 1:
@@ -677,7 +826,9 @@ class ForceSolver:
         return ForceBatch(held, forces, norm2, res, status.astype(str), used_fallback, iterations, reasons)
 
     # ------------------------------------------------------------------------------ fallback
-    def _fallback_one(self, values, w, M, b, m, iterations) -> ForceSolution:
+    def _fallback_one(
+        self, values: list[float], w: _Triple, M: float, b: _Triple, m: float, iterations: int
+    ) -> ForceSolution:
         """External QP (Clarabel, then DAQP) and LP (HiGHS), re-certified by the fast path's checks."""
         n = self.n
         if not self.fallback:
@@ -689,16 +840,19 @@ class ForceSolver:
         return _fallback_solve(self, values, M, b, m, iterations)
 
 
-def _scaled_problem(solver: ForceSolver, alpha, b, m):
+def _scaled_problem(
+    rows_in: Sequence[_Row], mu: float, b: _Triple, m: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The scaled QP over ``x = (N_1, T_1, ...)``: ``A x = b``, ``C x >= d`` (dense, for backends)."""
-    n = solver.n
-    mu = solver.mu
+    n = len(rows_in)
     k = math.sqrt(1.0 + mu * mu)
     A = np.zeros((3, 2 * n))
-    for i, f in enumerate(solver._fingers):
-        A[:, 2 * i] = (f[0], f[1], alpha[i])
-        A[:, 2 * i + 1] = (f[2], f[3], f[6])
-    rows, rhs, eq_rows = [], [], []
+    for i, (nx, ny, tx, ty, q, al) in enumerate(rows_in):
+        A[:, 2 * i] = (nx, ny, al)
+        A[:, 2 * i + 1] = (tx, ty, q)
+    rows: list[NDArray[np.float64]] = []
+    rhs: list[float] = []
+    eq_rows: list[NDArray[np.float64]] = []
     for i in range(n):
         row = np.zeros(2 * n)
         row[2 * i] = 1.0
@@ -719,75 +873,21 @@ def _scaled_problem(solver: ForceSolver, alpha, b, m):
     return A_full, b_full, np.array(rows), np.array(rhs)
 
 
-def _codes_from_x(x, m, mu, scale):
-    """Active pattern read off a backend's answer (half-planes within ``POLISH_ACTIVE_RTOL`` of binding)."""
-    k = math.sqrt(1.0 + mu * mu)
-    codes = []
-    tol = POLISH_ACTIVE_RTOL * scale
-    for i in range(len(x) // 2):
-        N, T = x[2 * i], x[2 * i + 1]
-        code = 1 if N - m <= tol else 0
-        if mu > 0:
-            if (mu * N - T) / k <= tol:
-                code |= 2
-            if (mu * N + T) / k <= tol:
-                code |= 4
-            if code == 7:  # the apex with m = 0: two of the three rows suffice
-                code = 6
-            if code in (3, 5) and m == 0.0:
-                code = 6
-        codes.append(code)
-    return codes
-
-
-def _face_lstsq(fingers, alpha, b, m, tab, codes):
-    """:func:`_face_scalar` for a singular 3 x 3 system (degenerate faces): least-squares ``lam``."""
-    J = _jacobian_scalar(fingers, alpha, tab, codes)
-    O = tab["O"]
-    rhs = list(b)
-    for i, f in enumerate(fingers):
-        oN, oT = O[codes[i]]
-        rhs[0] -= f[0] * oN + f[2] * oT
-        rhs[1] -= f[1] * oN + f[3] * oT
-        rhs[2] -= alpha[i] * oN + f[6] * oT
-    J00, J01, J02, J11, J12, J22 = J
-    lam = np.linalg.lstsq(np.array([[J00, J01, J02], [J01, J11, J12], [J02, J12, J22]]), np.array(rhs), rcond=1e-12)[0]
-    l0, l1, l2 = (float(v) for v in lam)
-    K = tab["K"]
-    xN, xT = [], []
-    for i, f in enumerate(fingers):
-        kind = K[codes[i]]
-        oN, oT = O[codes[i]]
-        zN = f[0] * l0 + f[1] * l1 + alpha[i] * l2
-        zT = f[2] * l0 + f[3] * l1 + f[6] * l2
-        if kind[0] == 0:
-            xN.append(zN)
-            xT.append(zT)
-        elif kind[0] == 1:
-            eN, eT = kind[1]
-            s = eN * zN + eT * zT
-            xN.append(oN + eN * s)
-            xT.append(oT + eT * s)
-        else:
-            xN.append(oN)
-            xT.append(oT)
-    return (l0, l1, l2), xN, xT
-
-
-def _fallback_solve(solver: ForceSolver, values, M, b, m, iterations) -> ForceSolution:
+def _fallback_solve(
+    solver: ForceSolver, values: list[float], M: float, b: _Triple, m: float, iterations: int
+) -> ForceSolution:
     """Graspregion's QP chain, then its LP chain for a Farkas vector; every answer re-certified here.
 
-    A backend's answer only serves to guess the active set: the face is re-solved exactly and its
-    KKT residuals checked as on the fast path. Infeasibility is decided by an LP for the Farkas
-    vector, ``max b.y - m sum rho_i`` s.t. ``rho_i >= a_i.y +- mu b_i.y``, ``rho_i <= 0``,
-    ``|y|_inf <= 1``, whose answer is then checked by :func:`farkas_check`. The fallback is
-    recorded (:func:`graspregion.fallback_log`) and warned about.
+    A backend's answer is polished on its active set (:func:`graspregion.solvers.polish`) and its
+    KKT residuals checked (:func:`graspregion.solvers.qp_residuals`) within ``FORCE_RTOL``.
+    Infeasibility is decided by an LP for the Farkas vector, ``max b.y - m sum rho_i`` s.t.
+    ``rho_i >= a_i.y +- mu b_i.y``, ``rho_i <= 0``, ``|y|_inf <= 1``, whose answer is then checked
+    by :func:`farkas_check`. The fallback is recorded (:func:`graspregion.fallback_log`) and
+    warned about.
     """
     n = solver.n
-    fingers = solver._fingers
-    alpha = [f[4] + values[i] * f[5] for i, f in enumerate(fingers)]
-    tab = solver._tables(m)
-    A, bb, C, d = _scaled_problem(solver, alpha, b, m)
+    rows = _rows(solver._fingers, values)
+    A, bb, C, d = _scaled_problem(rows, solver.mu, b, m)
     failures: list[str] = []
 
     def certified(name: str) -> ForceSolution:
@@ -805,7 +905,7 @@ def _fallback_solve(solver: ForceSolver, values, M, b, m, iterations) -> ForceSo
             )
         xN, xT = x[0::2], x[1::2]
         forces = np.array(
-            [[M * (xN[i] * f[0] + xT[i] * f[2]), M * (xN[i] * f[1] + xT[i] * f[3])] for i, f in enumerate(fingers)]
+            [[M * (xN[i] * f[0] + xT[i] * f[2]), M * (xN[i] * f[1] + xT[i] * f[3])] for i, f in enumerate(rows)]
         )
         norm2 = M * M * float(x @ x)
         equality = float(np.max(np.abs(A @ x - bb), initial=0.0)) / scale
@@ -838,9 +938,9 @@ def _fallback_solve(solver: ForceSolver, values, M, b, m, iterations) -> ForceSo
         failures.append(str(exn))
     mu = solver.mu
     ub_rows, ub_rhs = [], []
-    for i, f in enumerate(fingers):
-        a = np.array([f[0], f[1], alpha[i]])
-        t = np.array([f[2], f[3], f[6]])
+    for i, (nx, ny, tx, ty, q, al) in enumerate(rows):
+        a = np.array([nx, ny, al])
+        t = np.array([tx, ty, q])
         for sign in (1.0, -1.0) if mu > 0 else (1.0,):
             row = np.zeros(3 + n)
             row[:3] = a + sign * mu * t
@@ -864,7 +964,7 @@ def _fallback_solve(solver: ForceSolver, values, M, b, m, iterations) -> ForceSo
         # A vertex solution (simplex) makes the certificate's inequalities hold exactly.
         lp = solve_lp(cost, np.array(ub_rows), np.array(ub_rhs), prefer="highs")
         y = tuple(float(v) for v in lp.x[:3])
-        sol = _certify_infeasible(solver, alpha, b, m, y, iterations)
+        sol = _certify_infeasible(n, rows, b, m, mu, (y[0], y[1], y[2]), iterations)
         if sol is not None:
             note_fallback("minimum-norm force QP", (("active-set", "uncertified"),), f"{lp.solver} (Farkas LP)")
             return ForceSolution(
@@ -900,7 +1000,14 @@ def _refusal(n: int, reason: str, status: str = STATUS_REFUSED) -> ForceSolution
 
 
 # ----------------------------------------------------------------------- scalar (plain-float) path
-def _solve3(J00, J01, J02, J11, J12, J22, r0, r1, r2):
+def _rows(fingers: Sequence[_Finger], values: Sequence[float]) -> list[_Row]:
+    """The per-finger columns of ``A`` at placement ``values`` (see :data:`_Row`)."""
+    return [(nx, ny, tx, ty, q, p + v * sg) for (nx, ny, tx, ty, p, sg, q), v in zip(fingers, values, strict=True)]
+
+
+def _solve3(
+    J00: float, J01: float, J02: float, J11: float, J12: float, J22: float, r0: float, r1: float, r2: float
+) -> tuple[float, float, float] | None:
     """Solve the symmetric 3 x 3 system by cofactors; None when (relatively) singular."""
     C00 = J11 * J22 - J12 * J12
     C01 = J02 * J12 - J01 * J22
@@ -919,14 +1026,10 @@ def _solve3(J00, J01, J02, J11, J12, J22, r0, r1, r2):
     )
 
 
-def _kind(tab, code):
-    """(kind, e) of a code's projector: 0 identity, 1 rank one ``e e'``, 2 zero, -1 invalid."""
-    return tab["K"][code]
-
-
-def _contrib_scalar(f, al, kind):
-    nx, ny, tx, ty, _, _, q = f
-    if kind[0] == 0:
+def _contrib(row: _Row, kind: int, e: _Pair) -> _Six:
+    """``A_i P A_i'`` of one finger on a face of the given kind (0 plane, 1 line along ``e``, 2 point)."""
+    nx, ny, tx, ty, q, al = row
+    if kind == 0:
         return (
             nx * nx + tx * tx,
             nx * ny + tx * ty,
@@ -935,260 +1038,384 @@ def _contrib_scalar(f, al, kind):
             ny * al + ty * q,
             al * al + q * q,
         )
-    eN, eT = kind[1]
-    u0 = eN * nx + eT * tx
-    u1 = eN * ny + eT * ty
-    u2 = eN * al + eT * q
-    return (u0 * u0, u0 * u1, u0 * u2, u1 * u1, u1 * u2, u2 * u2)
+    if kind == 1:
+        eN, eT = e
+        u0 = eN * nx + eT * tx
+        u1 = eN * ny + eT * ty
+        u2 = eN * al + eT * q
+        return (u0 * u0, u0 * u1, u0 * u2, u1 * u1, u1 * u2, u2 * u2)
+    return _ZERO6
 
 
-def _jacobian_scalar(fingers, alpha, tab, codes):
-    K = tab["K"]
+#: A state of the active-set iteration: ``(codes, xN, xT, u, cons)``, the multipliers ``u`` per
+#: finger and half-plane and each finger's ``A_i P_i A_i'``.
+_State = tuple[list[int], list[float], list[float], list[list[float]], list[_Six]]
+
+
+def _face_state(rows: Sequence[_Row], b: _Triple, tab: _Table, codes: list[int]) -> _State | None:
+    """The exact minimum of ``|x|^2`` on the face ``codes`` with its multipliers; None if singular.
+
+    The face ``x_i in o_i + range(P_i)`` gives ``x_i = o_i + P_i A_i' lam`` with
+    ``(sum_i A_i P_i A_i') lam = b - sum_i A_i o_i``; the multipliers of the active half-planes
+    are read off ``x_i - A_i' lam = sum_j u_j c_j``.
+    """
+    kind, E, O, R = tab.kind, tab.e, tab.o, tab.r
     J00 = J01 = J02 = J11 = J12 = J22 = 0.0
-    for i, f in enumerate(fingers):
-        kind = K[codes[i]]
-        if kind[0] == 2:
-            continue
-        c0, c1, c2, c3, c4, c5 = _contrib_scalar(f, alpha[i], kind)
-        J00 += c0
-        J01 += c1
-        J02 += c2
-        J11 += c3
-        J12 += c4
-        J22 += c5
-    return J00, J01, J02, J11, J12, J22
-
-
-def _face_scalar(fingers, alpha, b, m, tab, codes):
-    """Exact minimum of |x|^2 on the face given by ``codes``: (lam, xN, xT) or None if singular."""
-    K, O = tab["K"], tab["O"]
-    J = _jacobian_scalar(fingers, alpha, tab, codes)
     r0, r1, r2 = b
-    for i, f in enumerate(fingers):
-        oN, oT = O[codes[i]]
+    cons = []
+    for row, code in zip(rows, codes, strict=True):
+        con = _contrib(row, kind[code], E[code])
+        cons.append(con)
+        J00 += con[0]
+        J01 += con[1]
+        J02 += con[2]
+        J11 += con[3]
+        J12 += con[4]
+        J22 += con[5]
+        oN, oT = O[code]
         if oN != 0.0 or oT != 0.0:
-            r0 -= f[0] * oN + f[2] * oT
-            r1 -= f[1] * oN + f[3] * oT
-            r2 -= alpha[i] * oN + f[6] * oT
-    lam = _solve3(*J, r0, r1, r2)
+            r0 -= row[0] * oN + row[2] * oT
+            r1 -= row[1] * oN + row[3] * oT
+            r2 -= row[5] * oN + row[4] * oT
+    lam = _solve3(J00, J01, J02, J11, J12, J22, r0, r1, r2)
     if lam is None:
         return None
     l0, l1, l2 = lam
-    xN = []
-    xT = []
-    for i, f in enumerate(fingers):
-        code = codes[i]
-        kind = K[code]
-        if kind[0] == 0:
-            xN.append(f[0] * l0 + f[1] * l1 + alpha[i] * l2)
-            xT.append(f[2] * l0 + f[3] * l1 + f[6] * l2)
-        elif kind[0] == 1:
-            oN, oT = O[code]
-            eN, eT = kind[1]
-            s = eN * (f[0] * l0 + f[1] * l1 + alpha[i] * l2) + eT * (f[2] * l0 + f[3] * l1 + f[6] * l2)
-            xN.append(oN + eN * s)
-            xT.append(oT + eT * s)
+    xN: list[float] = []
+    xT: list[float] = []
+    u: list[list[float]] = []
+    for (nx, ny, tx, ty, q, al), code in zip(rows, codes, strict=True):
+        zN = nx * l0 + ny * l1 + al * l2
+        zT = tx * l0 + ty * l1 + q * l2
+        k = kind[code]
+        if k == 0:
+            xN.append(zN)
+            xT.append(zT)
+            u.append([0.0, 0.0, 0.0])
+            continue
+        oN, oT = O[code]
+        if k == 1:
+            eN, eT = E[code]
+            s = eN * zN + eT * zT
+            N, T = oN + eN * s, oT + eT * s
         else:
-            oN, oT = O[code]
-            xN.append(oN)
-            xT.append(oT)
-    return lam, xN, xT
+            N, T = oN, oT
+        xN.append(N)
+        xT.append(T)
+        vN, vT = N - zN, T - zT
+        (a0, b0), (a1, b1), (a2, b2) = R[code]
+        u.append([a0 * vN + b0 * vT, a1 * vN + b1 * vT, a2 * vN + b2 * vT])
+    return codes, xN, xT, u, cons
 
 
-def _kkt_scalar(result, fingers, alpha, b, m, tab, codes):
-    """KKT residuals of a face solution ``(stationarity, equality, cone, dual, complementarity)``.
+#: The KKT residuals ``(stationarity, equality, cone, dual, complementarity)``.
+_Residuals = tuple[float, float, float, float, float]
 
-    Each is relative to ``max(1, max |x|)`` (complementarity to its square); the multipliers are
-    read off the face solution (``x_i - A_i' lam = sum_j u_j c_j`` over the active half-planes).
+
+def _certify_scalar(
+    rows: Sequence[_Row], b: _Triple, m: float, tab: _Table, codes: Sequence[int]
+) -> tuple[list[float], list[float], _Residuals] | None:
+    """The exact face solution of ``codes`` and its KKT residuals; None if the face is singular.
+
+    Each residual is relative to ``max(1, max |x|)`` (complementarity to its square), computed from
+    the answer alone: the multipliers are read off ``x_i - A_i' lam = sum_j u_j c_j``, and
+    stationarity is what that leaves over, so the certificate does not trust the iteration.
     """
-    (l0, l1, l2), xN, xT = result
-    c, R = tab["c"], tab["R"]
-    mu_k, ck = c[1][0], -c[1][1]
-    zero_mu = mu_k == 0.0
+    kind, E, O = tab.kind, tab.e, tab.o
+    muk, ck = tab.muk, tab.ck
+    zero_mu = tab.rows == 1
+    J00 = J01 = J02 = J11 = J12 = J22 = 0.0
+    b0, b1, b2 = b
+    r0, r1, r2 = b
+    for (nx, ny, tx, ty, q, al), code in zip(rows, codes, strict=True):
+        k = kind[code]
+        if k == 0:
+            J00 += nx * nx + tx * tx
+            J01 += nx * ny + tx * ty
+            J02 += nx * al + tx * q
+            J11 += ny * ny + ty * ty
+            J12 += ny * al + ty * q
+            J22 += al * al + q * q
+        elif k == 1:
+            eN, eT = E[code]
+            u0 = eN * nx + eT * tx
+            u1 = eN * ny + eT * ty
+            u2 = eN * al + eT * q
+            J00 += u0 * u0
+            J01 += u0 * u1
+            J02 += u0 * u2
+            J11 += u1 * u1
+            J12 += u1 * u2
+            J22 += u2 * u2
+        oN, oT = O[code]
+        if oN != 0.0 or oT != 0.0:
+            r0 -= nx * oN + tx * oT
+            r1 -= ny * oN + ty * oT
+            r2 -= al * oN + q * oT
+    lam = _solve3(J00, J01, J02, J11, J12, J22, r0, r1, r2)
+    if lam is None:
+        return None
+    l0, l1, l2 = lam
+    xN: list[float] = []
+    xT: list[float] = []
     scale = 1.0
-    e0, e1, e2 = -b[0], -b[1], -b[2]
-    stat = cone = dual = comp = 0.0
-    for i, f in enumerate(fingers):
-        N, T = xN[i], xT[i]
-        a = abs(N)
-        if a > scale:
-            scale = a
-        a = abs(T)
-        if a > scale:
-            scale = a
-        e0 += f[0] * N + f[2] * T
-        e1 += f[1] * N + f[3] * T
-        e2 += alpha[i] * N + f[6] * T
-        vN = N - (f[0] * l0 + f[1] * l1 + alpha[i] * l2)
-        vT = T - (f[2] * l0 + f[3] * l1 + f[6] * l2)
-        code = codes[i]
+    e0, e1, e2 = -b0, -b1, -b2
+    stat = comp = 0.0
+    low_s = low_u = 0.0  # the least slack and the least multiplier (both should be >= 0)
+    act = tab.act
+    for (nx, ny, tx, ty, q, al), code in zip(rows, codes, strict=True):
+        zN = nx * l0 + ny * l1 + al * l2
+        zT = tx * l0 + ty * l1 + q * l2
+        k = kind[code]
+        if k == 0:
+            N, T = zN, zT
+        elif k == 1:
+            oN, oT = O[code]
+            eN, eT = E[code]
+            s = eN * zN + eT * zT
+            N, T = oN + eN * s, oT + eT * s
+        else:
+            N, T = O[code]
+        xN.append(N)
+        xT.append(T)
+        if N > scale or -N > scale:
+            scale = abs(N)
+        if T > scale or -T > scale:
+            scale = abs(T)
+        e0 += nx * N + tx * T
+        e1 += ny * N + ty * T
+        e2 += al * N + q * T
+        # slacks of the half-planes (c0 = (1, 0), c1 = (mu, -1)/k, c2 = (mu, 1)/k)
         s0 = N - m
         if zero_mu:
             s1 = s2 = 0.0
-            if abs(T) > cone:
-                cone = abs(T)
+            if T > -low_s or -T > -low_s:  # T = 0 is a constraint too
+                low_s = -abs(T)
         else:
-            s1 = mu_k * N - ck * T
-            s2 = mu_k * N + ck * T
-        if code:
-            rows = R[code]
-            u0 = rows[0][0] * vN + rows[0][1] * vT
-            u1 = rows[1][0] * vN + rows[1][1] * vT
-            u2 = rows[2][0] * vN + rows[2][1] * vT
-            # v - sum u_j c_j  (c0 = (1, 0), c1 = (mu, -1)/k, c2 = (mu, 1)/k)
-            sN = vN - u0 - mu_k * (u1 + u2)
-            sT = 0.0 if zero_mu else vT + ck * (u1 - u2)
-            low = min(u0, u1, u2)
-            if -low > dual:
-                dual = -low
-            s = max(abs(u0 * s0), abs(u1 * s1), abs(u2 * s2))
-            if s > comp:
-                comp = s
-        else:
-            sN = vN
-            sT = 0.0 if zero_mu else vT
-        s = max(abs(sN), abs(sT))
-        if s > stat:
-            stat = s
-        low = min(s0, s1, s2)
-        if -low > cone:
-            cone = -low
+            s1 = muk * N - ck * T
+            s2 = muk * N + ck * T
+        if s0 < low_s:
+            low_s = s0
+        if s1 < low_s:
+            low_s = s1
+        if s2 < low_s:
+            low_s = s2
+        # stationarity: x_i - A_i' lam - sum_j u_j c_j = 0 with u_j read off x_i - A_i' lam
+        sN = vN = N - zN
+        sT = vT = 0.0 if zero_mu else T - zT
+        for j, pN, pT, cN, cT in act[code]:
+            u = pN * vN + pT * vT
+            sN -= u * cN
+            sT -= u * cT
+            if u < low_u:
+                low_u = u
+            c = u * (s0 if j == 0 else s1 if j == 1 else s2)
+            if c > comp or -c > comp:
+                comp = abs(c)
+        if sN > stat or -sN > stat:
+            stat = abs(sN)
+        if sT > stat or -sT > stat:
+            stat = abs(sT)
     eq = max(abs(e0), abs(e1), abs(e2))
-    return stat / scale, eq / scale, cone / scale, dual / scale, comp / (scale * scale)
+    return xN, xT, (stat / scale, eq / scale, -low_s / scale, -low_u / scale, comp / (scale * scale))
 
 
-def _gi_scalar(fingers, alpha, b, m, tab, warm=None):
-    """Goldfarb-Idnani in plain floats. Returns (status, iterations, codes or farkas y).
+#: The cold start "every finger at its minimum normal force" is tried when the scaled minimum
+#: normal force ``m`` is at least this (the load does not dominate it) and there are 3 or more
+#: fingers; it saves most of the iterations of the empty start there (see :func:`_gi_scalar`).
+_PRESS_START_MIN = 0.5
 
-    status 1: optimal active set ``codes``; 2: infeasible with candidate Farkas vector; 3: failed.
+
+def _start_state(rows: Sequence[_Row], b: _Triple, tab: _Table, codes: list[int], drop: bool) -> _State | None:
+    """A dual-feasible face solution to start the iteration from, or None.
+
+    From the face ``codes``: if a multiplier is negative, either give up (``drop=False``) or drop
+    those half-planes and solve again (``drop=True``), until every multiplier is ``>= 0``. A
+    singular face gives None.
+    """
+    for _ in range(3 * len(codes) + 1):
+        state = _face_state(rows, b, tab, codes)
+        if state is None:
+            return None
+        u = state[3]
+        negative = False
+        for i, ui in enumerate(u):
+            if ui[0] < 0.0 or ui[1] < 0.0 or ui[2] < 0.0:
+                if not drop:
+                    return None
+                negative = True
+                code = codes[i]
+                for j in range(3):
+                    if ui[j] < 0.0:
+                        code &= ~(1 << j)
+                codes[i] = code
+        if not negative:
+            return state
+    return None
+
+
+def _press_codes(rows: Sequence[_Row], b: _Triple, m: float) -> list[int] | None:
+    """The face "every finger presses with ``m``", less the fingers whose multiplier is negative there.
+
+    On that face (code 1 everywhere) only the tangential forces are free, so ``J = sum_i b_i b_i'``
+    and the multiplier of ``N_i >= m`` is ``m - a_i . lam``: one 3 x 3 solve. None if singular.
+    """
+    J00 = J01 = J02 = J11 = J12 = J22 = 0.0
+    r0, r1, r2 = b
+    for nx, ny, tx, ty, q, al in rows:
+        J00 += tx * tx
+        J01 += tx * ty
+        J02 += tx * q
+        J11 += ty * ty
+        J12 += ty * q
+        J22 += q * q
+        r0 -= nx * m
+        r1 -= ny * m
+        r2 -= al * m
+    lam = _solve3(J00, J01, J02, J11, J12, J22, r0, r1, r2)
+    if lam is None:
+        return None
+    l0, l1, l2 = lam
+    return [0 if m - (nx * l0 + ny * l1 + al * l2) < 0.0 else 1 for nx, ny, _, _, _, al in rows]
+
+
+#: What :func:`_gi_scalar` returns: ``(1, iterations, codes)`` optimal active set (to be
+#: certified), ``(2, iterations, y)`` infeasible with a candidate Farkas vector, ``(3, iterations,
+#: None)`` failed.
+_GIResult = tuple[int, int, Any]
+
+
+def _gi_scalar(rows: Sequence[_Row], b: _Triple, m: float, tab: _Table, warm: Sequence[int] | None = None) -> _GIResult:
+    """The Goldfarb-Idnani dual active-set method in plain floats.
+
+    It starts from a dual-feasible face: the warm-start codes when they are one; else, with 3 or
+    more fingers and ``m >= _PRESS_START_MIN``, the face "every finger presses with exactly ``m``"
+    with its negative multipliers dropped; else the empty face (the equality-only minimum norm
+    point). Any dual-feasible face is a valid start: the iteration then adds violated half-planes
+    one at a time and reaches the same optimum, so the start changes the time, not the answer.
     Half-planes are scanned in the same (row-major) order as the vectorised path.
     """
-    n = len(fingers)
-    K, R, c = tab["K"], tab["R"], tab["c"]
-    mu_k, ck = c[1][0], -c[1][1]
-    rows = 1 if mu_k == 0.0 else 3
-    u = None
+    n = len(rows)
+    kind, E, C = tab.kind, tab.e, tab.c
+    muk, ck = tab.muk, tab.ck
+    three = tab.rows == 3
+    start = None
     if warm is not None:
-        # A dual-feasible face (multipliers >= 0) is a valid starting state of the iteration.
-        codes = list(warm)
-        start = _face_scalar(fingers, alpha, b, m, tab, codes)
-        if start is not None:
-            (l0, l1, l2), xN, xT = start
-            u = []
-            for i, f in enumerate(fingers):
-                Rc = R[codes[i]]
-                vN = xN[i] - (f[0] * l0 + f[1] * l1 + alpha[i] * l2)
-                vT = xT[i] - (f[2] * l0 + f[3] * l1 + f[6] * l2)
-                ui = [Rc[j][0] * vN + Rc[j][1] * vT for j in range(3)]
-                if min(ui) < 0.0:
-                    u = None
-                    break
-                u.append(ui)
-    if u is None:
-        codes = [0] * n
-        start = _face_scalar(fingers, alpha, b, m, tab, codes)
+        start = _start_state(rows, b, tab, list(warm), False)
+    if start is None and three and n >= 3 and m >= _PRESS_START_MIN:
+        press = _press_codes(rows, b, m)
+        if press is not None:
+            start = _start_state(rows, b, tab, press, True)
+    if start is None:
+        start = _face_state(rows, b, tab, [0] * n)
         if start is None:
             return 3, 0, None
-        xN, xT = start[1], start[2]
-        u = [[0.0, 0.0, 0.0] for _ in range(n)]
-    cache = [{} for _ in range(n)]
-    rng = range(n)
+    codes, xN, xT, u, cons = start
+    act = tab.act
+    idx = range(n)
+    J00 = J01 = J02 = J11 = J12 = J22 = 0.0
+    dirty = True
     pk = -1
     pj = 0
     for it in range(1, _MAX_ITER + 1):
         if pk < 0:
-            scale = 1.0
-            for i in rng:
-                a = xN[i]
-                if a > scale or -a > scale:
-                    scale = abs(a)
-                a = xT[i]
-                if a > scale or -a > scale:
-                    scale = abs(a)
-            worst = -ACTIVE_SET_ADD_RTOL * scale
-            for j in range(rows):
-                bit = 1 << j
-                cN, cT = c[j]
-                d = m if j == 0 else 0.0
-                for i in rng:
-                    if not codes[i] & bit:
-                        s = cN * xN[i] + cT * xT[i] - d
-                        if s < worst:
-                            worst, pk, pj = s, i, j
-            if pk < 0:
-                return 1, it - 1, codes, (start if it == 1 else None)
-        cN, cT = c[pj]
-        J00 = J01 = J02 = J11 = J12 = J22 = 0.0
-        for i in rng:
-            code = codes[i]
-            kind = K[code]
-            if kind[0] == 2:
-                continue
-            con = cache[i].get(code)
-            if con is None:
-                con = cache[i][code] = _contrib_scalar(fingers[i], alpha[i], kind)
-            J00 += con[0]
-            J01 += con[1]
-            J02 += con[2]
-            J11 += con[3]
-            J12 += con[4]
-            J22 += con[5]
-        kind = K[codes[pk]]
-        if kind[0] == 0:
+            # the most violated half-plane, ties to the first in row-major (j * n + i) order; a
+            # violation must exceed ACTIVE_SET_ADD_RTOL * max(1, max |x|), tested after the scan
+            worst = -ACTIVE_SET_ADD_RTOL
+            best = -1
+            for i, N, T, code in zip(idx, xN, xT, codes, strict=True):
+                if not code & 1:
+                    s = N - m
+                    if s < worst or s == worst and i < best:
+                        worst, best = s, i
+                if three:
+                    a = muk * N
+                    c = ck * T
+                    if not code & 2:
+                        s = a - c
+                        if s < worst or s == worst and n + i < best:
+                            worst, best = s, n + i
+                    if not code & 4:
+                        s = a + c
+                        if s < worst or s == worst and 2 * n + i < best:
+                            worst, best = s, 2 * n + i
+            if best >= 0 and worst >= -ACTIVE_SET_ADD_RTOL * max(1.0, max(xN), -min(xN), max(xT), -min(xT)):
+                best = -1
+            if best < 0:
+                return 1, it - 1, codes
+            pj, pk = divmod(best, n)
+        if dirty:
+            J00 = J01 = J02 = J11 = J12 = J22 = 0.0
+            for con in cons:
+                J00 += con[0]
+                J01 += con[1]
+                J02 += con[2]
+                J11 += con[3]
+                J12 += con[4]
+                J22 += con[5]
+            dirty = False
+        # the step: theta = J^-1 A_k P_k c_p, w = c_p - A' theta, z = P w (primal), r (dual)
+        cN, cT = C[pj]
+        code = codes[pk]
+        kp = kind[code]
+        if kp == 0:
             qN, qT = cN, cT
-        elif kind[0] == 1:
-            eN, eT = kind[1]
+        elif kp == 1:
+            eN, eT = E[code]
             s = eN * cN + eT * cT
             qN, qT = eN * s, eT * s
         else:
             qN = qT = 0.0
-        f = fingers[pk]
-        th = _solve3(
-            J00, J01, J02, J11, J12, J22, f[0] * qN + f[2] * qT, f[1] * qN + f[3] * qT, alpha[pk] * qN + f[6] * qT
-        )
+        fx, fy, gx, gy, gq, fa = rows[pk]
+        th = _solve3(J00, J01, J02, J11, J12, J22, fx * qN + gx * qT, fy * qN + gy * qT, fa * qN + gq * qT)
         if th is None:
             return 3, it, None
         t0, t1_, t2_ = th
-        zN = [0.0] * n
-        zT = [0.0] * n
-        rr = [None] * n
+        zN: list[float] = []
+        zT: list[float] = []
+        rr: list[list[tuple[int, float]]] = []
         zz = 0.0
         t1 = math.inf
-        block = None
-        for i in rng:
-            g = fingers[i]
-            wN = -(g[0] * t0 + g[1] * t1_ + alpha[i] * t2_)
-            wT = -(g[2] * t0 + g[3] * t1_ + g[6] * t2_)
+        bi = bj = -1
+        for i, (nx, ny, tx, ty, q, al), code in zip(idx, rows, codes, strict=True):
+            wN = -(nx * t0 + ny * t1_ + al * t2_)
+            wT = -(tx * t0 + ty * t1_ + q * t2_)
             if i == pk:
                 wN += cN
                 wT += cT
-            code = codes[i]
-            kind = K[code]
-            if kind[0] == 0:
-                zN[i], zT[i] = wN, wT
+            k = kind[code]
+            if k == 0:
+                zN.append(wN)
+                zT.append(wT)
                 zz += wN * wN + wT * wT
+                rr.append([])
                 continue
-            if kind[0] == 1:
-                eN, eT = kind[1]
+            if k == 1:
+                eN, eT = E[code]
                 s = eN * wN + eT * wT
-                a, bb = eN * s, eT * s
-                zN[i], zT[i] = a, bb
-                zz += a * a + bb * bb
-                vN, vT = wN - a, wT - bb
+                a, c = eN * s, eT * s
+                zN.append(a)
+                zT.append(c)
+                zz += a * a + c * c
+                vN, vT = wN - a, wT - c
             else:
+                zN.append(0.0)
+                zT.append(0.0)
                 vN, vT = wN, wT
-            Rc = R[code]
-            ri = (Rc[0][0] * vN + Rc[0][1] * vT, Rc[1][0] * vN + Rc[1][1] * vT, Rc[2][0] * vN + Rc[2][1] * vT)
-            rr[i] = ri
+            ri = []
             ui = u[i]
-            for j in range(3):
-                if ri[j] > 0.0 and code >> j & 1:
-                    ratio = ui[j] / ri[j]
-                    if ratio < t1 or ratio == t1 and block is not None and j * n + i < block[1] * n + block[0]:
-                        t1, block = ratio, (i, j)
+            for j, pN, pT, _, _ in act[code]:
+                r = pN * vN + pT * vT
+                ri.append((j, r))
+                if r > 0.0:
+                    ratio = ui[j] / r
+                    if ratio < t1 or ratio == t1 and j * n + i < bj * n + bi:
+                        t1, bi, bj = ratio, i, j
+            rr.append(ri)
         dependent = zz <= ACTIVE_SET_DEPENDENT_RTOL
+        t2 = math.inf
         if dependent:
-            if block is None:
+            if bi < 0:
                 # Farkas: c_p = sum r_j c_j + A' theta with r_j <= 0 -> y = -theta.
                 return 2, it, (-t0, -t1_, -t2_)
             t = t1
@@ -1196,30 +1423,28 @@ def _gi_scalar(fingers, alpha, b, m, tab, warm=None):
             sp = cN * xN[pk] + cT * xT[pk] - (m if pj == 0 else 0.0)
             t2 = -sp / zz
             t = t2 if t2 <= t1 else t1
-            for i in rng:
-                xN[i] += t * zN[i]
-                xT[i] += t * zT[i]
-        for i in rng:
-            ri = rr[i]
-            if ri is not None:
-                ui = u[i]
-                code = codes[i]
-                for j in range(3):
-                    if code >> j & 1:
-                        ui[j] -= t * ri[j]
+            xN = [a + t * c for a, c in zip(xN, zN, strict=True)]
+            xT = [a + t * c for a, c in zip(xT, zT, strict=True)]
+        for ui, ri in zip(u, rr, strict=True):
+            for j, r in ri:
+                ui[j] -= t * r
         u[pk][pj] += t
         if not dependent and t == t2:
-            codes[pk] |= 1 << pj
+            code = codes[pk] | 1 << pj
+            codes[pk] = code
+            cons[pk] = _contrib(rows[pk], kind[code], E[code])
             pk = -1
         else:
-            i, j = block
-            codes[i] &= ~(1 << j)
-            u[i][j] = 0.0
+            code = codes[bi] & ~(1 << bj)
+            codes[bi] = code
+            u[bi][bj] = 0.0
+            cons[bi] = _contrib(rows[bi], kind[code], E[code])
+        dirty = True
     return 3, _MAX_ITER, None
 
 
-def farkas_check(fingers, alpha, b, m, mu, y):
-    """``(gap / |y|_1, max rho_i / |y|_1)`` for a candidate Farkas vector ``y`` (see module doc)."""
+def farkas_check(rows: Sequence[_Row], b: _Triple, m: float, mu: float, y: _Triple) -> tuple[float, float]:
+    """``(gap / |y|_1, max rho_i / |y|_1)`` for a candidate Farkas vector ``y`` (see the module docstring)."""
     y0, y1, y2 = y
     norm = abs(y0) + abs(y1) + abs(y2)
     if not norm > 0.0 or not math.isfinite(norm):
@@ -1227,8 +1452,8 @@ def farkas_check(fingers, alpha, b, m, mu, y):
     y0, y1, y2 = y0 / norm, y1 / norm, y2 / norm
     total = 0.0
     worst = -math.inf
-    for i, f in enumerate(fingers):
-        rho = f[0] * y0 + f[1] * y1 + alpha[i] * y2 + mu * abs(f[2] * y0 + f[3] * y1 + f[6] * y2)
+    for nx, ny, tx, ty, q, al in rows:
+        rho = nx * y0 + ny * y1 + al * y2 + mu * abs(tx * y0 + ty * y1 + q * y2)
         total += rho
         if rho > worst:
             worst = rho
@@ -1236,13 +1461,16 @@ def farkas_check(fingers, alpha, b, m, mu, y):
     return gap, worst
 
 
-def _certify_infeasible(solver, alpha, b, m, y, iterations):
-    gap, recession = farkas_check(solver._fingers, alpha, b, m, solver.mu, y)
+def _certify_infeasible(
+    n: int, rows: Sequence[_Row], b: _Triple, m: float, mu: float, y: _Triple, iterations: int
+) -> ForceSolution | None:
+    """A not-held answer when ``y`` is a Farkas certificate (checked here), else None."""
+    gap, recession = farkas_check(rows, b, m, mu, y)
     if gap > FORCE_RTOL and recession <= FARKAS_RECESSION_RTOL:
         norm = abs(y[0]) + abs(y[1]) + abs(y[2])
         return ForceSolution(
             False,
-            np.full((solver.n, 2), np.nan),
+            np.full((n, 2), np.nan),
             math.nan,
             {"farkas_gap": gap, "farkas_recession": max(recession, 0.0)},
             STATUS_INFEASIBLE,
@@ -1255,7 +1483,15 @@ def _certify_infeasible(solver, alpha, b, m, y, iterations):
 
 
 # ----------------------------------------------------------------------------- vectorised path
-def _solve3v(J, r):
+_F64 = NDArray[np.float64]
+_I64 = NDArray[np.int64]
+_Bool = NDArray[np.bool_]
+_Arrays3 = tuple[_F64, _F64, _F64]
+_Arrays6 = tuple[_F64, _F64, _F64, _F64, _F64, _F64]
+
+
+def _solve3v(J: Sequence[_F64] | _F64, r: Sequence[_F64]) -> tuple[_Arrays3, _Bool]:
+    """:func:`_solve3` elementwise: the solutions and where the system is (relatively) singular."""
     J00, J01, J02, J11, J12, J22 = J
     C00 = J11 * J22 - J12 * J12
     C01 = J02 * J12 - J01 * J22
@@ -1276,78 +1512,99 @@ def _solve3v(J, r):
 
 
 class _Geo:
-    """Per-placement data of a sub-batch, finger-major: constants ``(n, 1)``, ``al`` ``(n, k)``."""
+    """Per-placement data of a block, finger-major: constants ``(n, 1)``, ``al`` ``(n, k)``."""
 
     __slots__ = ("nx", "ny", "tx", "ty", "q", "al")
 
-    def __init__(self, solver: ForceSolver, al: NDArray[np.float64]) -> None:
-        self.nx, self.ny, self.tx, self.ty, self.q = solver._columns
+    def __init__(self, columns: tuple[_F64, ...], al: _F64) -> None:
+        self.nx, self.ny, self.tx, self.ty, self.q = columns
         self.al = al
 
-
-def _jacobian_v(g: _Geo, pNN, pNT, pTT):
-    nx, ny, tx, ty, q, al = g.nx, g.ny, g.tx, g.ty, g.q, g.al
-    # Same operation order as _jacobian_scalar, summed over fingers in order.
-    t00 = pNN * nx * nx + 2.0 * pNT * nx * tx + pTT * tx * tx
-    t01 = pNN * nx * ny + pNT * (nx * ty + tx * ny) + pTT * tx * ty
-    t02 = pNN * nx * al + pNT * (nx * q + tx * al) + pTT * tx * q
-    t11 = pNN * ny * ny + 2.0 * pNT * ny * ty + pTT * ty * ty
-    t12 = pNN * ny * al + pNT * (ny * q + ty * al) + pTT * ty * q
-    t22 = pNN * al * al + 2.0 * pNT * al * q + pTT * q * q
-    return tuple(_rowsum(t) for t in (t00, t01, t02, t11, t12, t22))
+    def sub(self, cols: _I64) -> _Geo:
+        """The same fingers at the placements ``cols`` only."""
+        return _Geo((self.nx, self.ny, self.tx, self.ty, self.q), self.al[:, cols])
 
 
-def _rowsum(t):
-    acc = 0.0 + t[0]
-    for i in range(1, len(t)):
-        acc = acc + t[i]
-    return acc
+class _Blocks:
+    """``A_i P A_i'`` of every finger, face and placement of a block, gathered by index.
+
+    Stored once per block as ``(6, S, n, count)`` (flattened), one slot per kind of face with a
+    nonzero projector (the plane and the lines) and one zero slot shared by the points, so the
+    3 x 3 matrix of any active set at any placement is a gather and a sum over fingers (in finger
+    order, the same for a placement whatever its neighbours).
+    """
+
+    __slots__ = ("flat", "slot", "stride", "count", "fin")
+
+    def __init__(self, g: _Geo, tab: _Table) -> None:
+        n, count = g.al.shape
+        live = [code for code in range(8) if tab.kind[code] in (0, 1)]
+        slot = np.full(8, len(live), dtype=np.int64)
+        out = np.empty((6, len(live) + 1, n, count))
+        out[:, len(live)] = 0.0
+        nx, ny, tx, ty, q, al = g.nx, g.ny, g.tx, g.ty, g.q, g.al
+        for s, code in enumerate(live):
+            slot[code] = s
+            if tab.kind[code] == 0:
+                terms: Sequence[_F64 | float] = (
+                    nx * nx + tx * tx,
+                    nx * ny + tx * ty,
+                    nx * al + tx * q,
+                    ny * ny + ty * ty,
+                    ny * al + ty * q,
+                    al * al + q * q,
+                )
+            else:
+                eN, eT = tab.e[code]
+                u0 = eN * nx + eT * tx
+                u1 = eN * ny + eT * ty
+                u2 = eN * al + eT * q
+                terms = (u0 * u0, u0 * u1, u0 * u2, u1 * u1, u1 * u2, u2 * u2)
+            for e, term in enumerate(terms):
+                out[e, s] = term
+        self.flat = out.reshape(6, -1)
+        self.slot = slot
+        self.stride = n * count
+        self.count = count
+        self.fin = np.arange(n)[:, None] * count
+
+    def jacobian(self, codes: _I64, cols: _I64) -> _F64:
+        """``sum_i A_i P_i A_i'`` ``(6, k)`` of faces ``codes`` ``(n, k)`` at block columns ``cols``."""
+        index = self.slot[codes] * self.stride + self.fin + cols
+        return self.flat.take(index, axis=1).sum(axis=1)
+
+    def finger(self, fingers: _I64, codes: _I64, cols: _I64) -> _F64:
+        """``A_i P A_i'`` ``(6, k)`` of one finger per column."""
+        return self.flat.take(self.slot[codes] * self.stride + fingers * self.count + cols, axis=1)
 
 
-def _contributions(g: _Geo, tab_arr):
-    """``A_i P_code A_i'`` for every finger, code and placement: ``(6, 8 * n * k)`` flat, code-major."""
-    PNN, PNT, PTT = tab_arr["PNN"], tab_arr["PNT"], tab_arr["PTT"]
-    n, k = g.al.shape
-    out = np.zeros((6, 8, n, k))
-    for code in range(8):
-        if not (PNN[code] == PNN[code]) or (PNN[code] == 0.0 and PNT[code] == 0.0 and PTT[code] == 0.0):
-            continue
-        J = _jacobian_terms(g, PNN[code], PNT[code], PTT[code])
-        for e in range(6):
-            out[e, code] = J[e]
-    return out.reshape(6, -1)
+def _tab_arrays(tab: _Table) -> dict[str, _F64]:
+    P, O, R = tab.p, tab.o, tab.r
+    arr = {
+        "PNN": np.array([p[0] for p in P]),
+        "PNT": np.array([p[1] for p in P]),
+        "PTT": np.array([p[2] for p in P]),
+        "ON": np.array([o[0] for o in O]),
+        "OT": np.array([o[1] for o in O]),
+    }
+    # (3, 8): row j of R of each code, zero for the invalid codes (never used)
+    arr["RN"] = np.nan_to_num(np.array([[r[j][0] for r in R] for j in range(3)]))
+    arr["RT"] = np.nan_to_num(np.array([[r[j][1] for r in R] for j in range(3)]))
+    return arr
 
 
-def _jacobian_terms(g: _Geo, pNN, pNT, pTT):
-    nx, ny, tx, ty, q, al = g.nx, g.ny, g.tx, g.ty, g.q, g.al
-    return (
-        pNN * nx * nx + 2.0 * pNT * nx * tx + pTT * tx * tx,
-        pNN * nx * ny + pNT * (nx * ty + tx * ny) + pTT * tx * ty,
-        pNN * nx * al + pNT * (nx * q + tx * al) + pTT * tx * q,
-        pNN * ny * ny + 2.0 * pNT * ny * ty + pTT * ty * ty,
-        pNN * ny * al + pNT * (ny * q + ty * al) + pTT * ty * q,
-        pNN * al * al + 2.0 * pNT * al * q + pTT * q * q,
-    )
-
-
-def _face_v(g: _Geo, b, tab_arr, codes):
-    """Vectorised :func:`_face_scalar`: (lam, xN, xT, singular)."""
-    PNN, PNT, PTT, ON, OT = tab_arr["PNN"], tab_arr["PNT"], tab_arr["PTT"], tab_arr["ON"], tab_arr["OT"]
-    pNN, pNT, pTT, oN, oT = PNN[codes], PNT[codes], PTT[codes], ON[codes], OT[codes]
-    J = _jacobian_v(g, pNN, pNT, pTT)
+def _face_v(g: _Geo, b: _Triple, tab_arr: dict[str, _F64], codes: _I64, J: _F64) -> tuple[_Arrays3, _F64, _F64, _Bool]:
+    """Vectorised face solution (as :func:`_face_state`): ``(lam, xN, xT, singular)``."""
+    pNN, pNT, pTT = tab_arr["PNN"][codes], tab_arr["PNT"][codes], tab_arr["PTT"][codes]
+    oN, oT = tab_arr["ON"][codes], tab_arr["OT"][codes]
     k = codes.shape[1]
     r0 = np.full(k, b[0])
     r1 = np.full(k, b[1])
     r2 = np.full(k, b[2])
     for i in range(codes.shape[0]):
-        # subtract only where the offset is nonzero (identical to the scalar path's branch)
-        d0 = g.nx[i] * oN[i] + g.tx[i] * oT[i]
-        d1 = g.ny[i] * oN[i] + g.ty[i] * oT[i]
-        d2 = g.al[i] * oN[i] + g.q[i] * oT[i]
-        nz = (oN[i] != 0.0) | (oT[i] != 0.0)
-        r0 = np.where(nz, r0 - d0, r0)
-        r1 = np.where(nz, r1 - d1, r1)
-        r2 = np.where(nz, r2 - d2, r2)
+        r0 -= g.nx[i] * oN[i] + g.tx[i] * oT[i]
+        r1 -= g.ny[i] * oN[i] + g.ty[i] * oT[i]
+        r2 -= g.al[i] * oN[i] + g.q[i] * oT[i]
     (l0, l1, l2), singular = _solve3v(J, (r0, r1, r2))
     zN = g.nx * l0 + g.ny * l1 + g.al * l2
     zT = g.tx * l0 + g.ty * l1 + g.q * l2
@@ -1356,35 +1613,91 @@ def _face_v(g: _Geo, b, tab_arr, codes):
     return (l0, l1, l2), xN, xT, singular
 
 
-def _tab_arrays(tab):
-    P, O, R = tab["P"], tab["O"], tab["R"]
-    arr = {
-        "PNN": np.array([p[0] for p in P]),
-        "PNT": np.array([p[1] for p in P]),
-        "PTT": np.array([p[2] for p in P]),
-        "ON": np.array([o[0] for o in O]),
-        "OT": np.array([o[1] for o in O]),
-    }
-    for j in range(3):
-        arr[f"R{j}N"] = np.array([r[j][0] for r in R])
-        arr[f"R{j}T"] = np.array([r[j][1] for r in R])
-    return arr
+def _multipliers_v(g: _Geo, lam: _Arrays3, xN: _F64, xT: _F64, codes: _I64, RN: _F64, RT: _F64) -> _F64:
+    """The multipliers ``(3, n, k)`` of a face solution: ``x_i - A_i' lam = sum_j u_j c_j``."""
+    l0, l1, l2 = lam
+    vN = xN - (g.nx * l0 + g.ny * l1 + g.al * l2)
+    vT = xT - (g.tx * l0 + g.ty * l1 + g.q * l2)
+    return RN.take(codes, axis=1) * vN + RT.take(codes, axis=1) * vT
 
 
-def _kkt_v(g: _Geo, b, m, tab, tab_arr, codes, lam, xN, xT):
-    """Vectorised :func:`_kkt_scalar` (non-strict): residual arrays and acceptance mask."""
-    c = tab["c"]
-    mu_k, ck = c[1][0], -c[1][1]
-    zero_mu = mu_k == 0.0
+def _start_v(
+    g: _Geo, blocks: _Blocks, b: _Triple, m: float, tab: _Table, tab_arr: dict[str, _F64]
+) -> tuple[_I64, _F64, _F64, _F64, _Bool]:
+    """Vectorised starting faces of :func:`_gi_scalar` (cold): ``(codes, xN, xT, u, singular)``.
+
+    With 3 or more fingers and ``m >= _PRESS_START_MIN``: "every finger presses with ``m``", less
+    the fingers whose multiplier is negative there, then less any half-plane whose multiplier is
+    negative on the face found, until every multiplier is ``>= 0``; placements where that fails
+    (or a face is singular) start from the empty face.
+    """
+    n, count = g.al.shape
+    RN, RT = tab_arr["RN"], tab_arr["RT"]
+    codes = np.zeros((n, count), dtype=np.int64)
+    every = np.arange(count)
+    xN_s = np.empty((n, count))
+    xT_s = np.empty((n, count))
+    u_s = np.empty((3, n, count))
+    found = np.zeros(count, dtype=bool)
+    if tab.rows == 3 and n >= 3 and m >= _PRESS_START_MIN:
+        # J = sum_i b_i b_i' is the same at every placement; only r2 = b2 - m sum_i alpha_i varies
+        tx, ty, q = g.tx[:, 0], g.ty[:, 0], g.q[:, 0]
+        Jp = [np.full(count, float(v)) for v in (tx @ tx, tx @ ty, tx @ q, ty @ ty, ty @ q, q @ q)]
+        r0 = np.full(count, b[0] - m * float(g.nx[:, 0].sum()))
+        r1 = np.full(count, b[1] - m * float(g.ny[:, 0].sum()))
+        r2 = b[2] - m * g.al.sum(axis=0)
+        (l0, l1, l2), sing = _solve3v(Jp, (r0, r1, r2))
+        press = m - (g.nx * l0 + g.ny * l1 + g.al * l2) >= 0.0
+        codes = np.where(press & ~sing, 1, 0).astype(np.int64)
+        todo = every[~sing]
+        weights = np.array([1, 2, 4])[:, None, None]
+        for _ in range(3 * n + 1):
+            if not len(todo):
+                break
+            sub = g.sub(todo)
+            sub_codes = codes[:, todo]
+            lam, xN, xT, sing = _face_v(sub, b, tab_arr, sub_codes, blocks.jacobian(sub_codes, todo))
+            u = _multipliers_v(sub, lam, xN, xT, sub_codes, RN, RT)
+            negative = u < 0.0
+            drop = negative.any(axis=(0, 1)) & ~sing
+            codes[:, todo[sing]] = 0
+            good = ~drop & ~sing
+            if good.any():
+                at = todo[good]
+                xN_s[:, at], xT_s[:, at], u_s[:, :, at] = xN[:, good], xT[:, good], u[:, :, good]
+                found[at] = True
+            if drop.any():
+                codes[:, todo[drop]] &= ~(negative[:, :, drop] * weights).sum(axis=0)
+            todo = todo[drop]
+        codes[:, todo] = 0  # still not dual feasible: the empty start
+    singular = np.zeros(count, dtype=bool)
+    rest = every[~found]
+    if len(rest):
+        sub = g.sub(rest)
+        sub_codes = codes[:, rest]
+        lam, xN, xT, sing = _face_v(sub, b, tab_arr, sub_codes, blocks.jacobian(sub_codes, rest))
+        xN_s[:, rest], xT_s[:, rest] = xN, xT
+        u_s[:, :, rest] = _multipliers_v(sub, lam, xN, xT, sub_codes, RN, RT)
+        singular[rest] = sing
+    np.maximum(u_s, 0.0, out=u_s)  # dual feasible by construction; rounding aside
+    return codes, xN_s, xT_s, u_s, singular
+
+
+def _kkt_v(
+    g: _Geo, b: _Triple, m: float, tab: _Table, tab_arr: dict[str, _F64], codes: _I64, lam: _Arrays3, xN: _F64, xT: _F64
+) -> tuple[tuple[_F64, ...], _Bool]:
+    """Vectorised :func:`_certify_scalar` residuals and the acceptance mask."""
+    mu_k, ck = tab.muk, tab.ck
+    zero_mu = tab.rows == 1
     l0, l1, l2 = lam
     scale = np.maximum(1.0, np.maximum(abs(xN).max(axis=0), abs(xT).max(axis=0)))
-    e0 = _rowsum(g.nx * xN + g.tx * xT) - b[0]
-    e1 = _rowsum(g.ny * xN + g.ty * xT) - b[1]
-    e2 = _rowsum(g.al * xN + g.q * xT) - b[2]
+    e0 = (g.nx * xN + g.tx * xT).sum(axis=0) - b[0]
+    e1 = (g.ny * xN + g.ty * xT).sum(axis=0) - b[1]
+    e2 = (g.al * xN + g.q * xT).sum(axis=0) - b[2]
     zN = g.nx * l0 + g.ny * l1 + g.al * l2
     zT = g.tx * l0 + g.ty * l1 + g.q * l2
     vN, vT = xN - zN, xT - zT
-    u = [tab_arr[f"R{j}N"][codes] * vN + tab_arr[f"R{j}T"][codes] * vT for j in range(3)]
+    u = tab_arr["RN"].take(codes, axis=1) * vN + tab_arr["RT"].take(codes, axis=1) * vT
     sN = vN - u[0] - mu_k * (u[1] + u[2])
     sT = np.zeros_like(vT) if zero_mu else vT + ck * (u[1] - u[2])
     stat = np.maximum(abs(sN), abs(sT)).max(axis=0)
@@ -1396,7 +1709,7 @@ def _kkt_v(g: _Geo, b, m, tab, tab_arr, codes, lam, xN, xT):
         s1 = mu_k * xN - ck * xT
         s2 = mu_k * xN + ck * xT
         cone = np.maximum(-np.minimum(np.minimum(s0, s1), s2), 0.0).max(axis=0)
-    dual = np.maximum(-np.minimum(np.minimum(u[0], u[1]), u[2]), 0.0).max(axis=0)
+    dual = np.maximum(-u.min(axis=0), 0.0).max(axis=0)
     comp = np.maximum(np.maximum(abs(u[0] * s0), abs(u[1] * s1)), abs(u[2] * s2)).max(axis=0)
     eq = np.maximum(np.maximum(abs(e0), abs(e1)), abs(e2))
     res = (stat / scale, eq / scale, cone / scale, dual / scale, comp / (scale * scale))
@@ -1406,52 +1719,58 @@ def _kkt_v(g: _Geo, b, m, tab, tab_arr, codes, lam, xN, xT):
     return res, ok
 
 
-def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
+#: What :func:`_solve_arrays` returns: ``(status, xN, xT, kkt, y, farkas_gap, iterations)``.
+_BatchResult = tuple[_I64, _F64, _F64, list[_F64], _F64, _F64, _I64]
+
+
+def _solve_arrays(solver: ForceSolver, alpha: _F64, b: _Triple, m: float, tab: _Table) -> _BatchResult:
     """Goldfarb-Idnani in lockstep over the columns of ``alpha`` ``(n, count)``.
 
     State arrays are finger-major ``(n, k)`` (or ``(3, n, k)`` per half-plane) over the ``k``
-    placements still running; finished placements leave the working set, so each placement's
-    arithmetic is exactly what it would be alone.
+    placements still running; finished placements leave the working set, and every operation is
+    elementwise per placement, so each placement's arithmetic is exactly what it would be alone.
+    The iteration's 3 x 3 matrix is updated by the one finger whose face changed.
 
-    Returns ``(code, xN, xT, kkt, y, farkas_gap, iterations)`` with code 1 optimal (certified),
-    2 infeasible (certified), 3 needs the fallback.
+    Returns ``(status, xN, xT, kkt, y, farkas_gap, iterations)`` with status 1 optimal
+    (certified), 2 infeasible (certified), 3 needs the fallback.
     """
     n, count = alpha.shape
     tab_arr = _tab_arrays(tab)
-    c = tab["c"]
-    mu_k, ck = c[1][0], -c[1][1]
-    zero_mu = mu_k == 0.0
+    c = tab.c
+    zero_mu = tab.rows == 1
     rowN = np.array([c[0][0], c[1][0], c[2][0]])
     rowT = np.array([c[0][1], c[1][1], c[2][1]])
     rowN3, rowT3 = rowN[:, None, None], rowT[:, None, None]
-    rowd3 = np.array([m, 0.0, 0.0])[:, None, None]
+    rowd = np.array([m, 0.0, 0.0])
+    rowd3 = rowd[:, None, None]
     PNN, PNT, PTT = tab_arr["PNN"], tab_arr["PNT"], tab_arr["PTT"]
-    RN = np.stack([tab_arr[f"R{j}N"] for j in range(3)])  # (3, 8)
-    RT = np.stack([tab_arr[f"R{j}T"] for j in range(3)])
-    RN = np.nan_to_num(RN)
-    RT = np.nan_to_num(RT)
+    RN, RT = tab_arr["RN"], tab_arr["RT"]
     bits = np.array([1, 2, 4])[:, None, None]
     invalid = np.array([False, zero_mu, zero_mu])[:, None, None]
     status = np.zeros(count, dtype=np.int64)
     iterations = np.zeros(count, dtype=np.int64)
     y_all = np.full((3, count), np.nan)
     gap_all = np.full(count, np.nan)
-    codes_all = np.zeros((n, count), dtype=np.int64)
 
-    g = _Geo(solver, alpha)
+    g = _Geo(solver._columns, alpha)
     nx, ny, tx, ty, q = g.nx, g.ny, g.tx, g.ty, g.q
-    contrib = _contributions(g, tab_arr)
-    _, xN, xT, singular = _face_v(g, b, tab_arr, codes_all)
+    blocks = _Blocks(g, tab)
+    codes_all, xN, xT, u, singular = _start_v(g, blocks, b, m, tab, tab_arr)
     status[singular] = 3
     run = np.flatnonzero(~singular)
     xN, xT = xN[:, run], xT[:, run]
     codes = codes_all[:, run]
-    u = np.zeros((3, n, len(run)))
+    u = u[:, :, run]
+    J = blocks.jacobian(codes, run)
     pk = np.full(len(run), -1)
     pj = np.zeros(len(run), dtype=np.int64)
     al = alpha[:, run]
-    fin = np.arange(n)[:, None]
-    fin_off = fin * count
+
+    def keep_only(keep: _Bool) -> None:
+        nonlocal run, xN, xT, codes, u, pk, pj, al, J
+        run, xN, xT, codes, u = run[keep], xN[:, keep], xT[:, keep], codes[:, keep], u[:, :, keep]
+        pk, pj, al, J = pk[keep], pj[keep], al[:, keep], J[:, keep]
+
     for it in range(1, _MAX_ITER + 1):
         if not len(run):
             break
@@ -1474,28 +1793,16 @@ def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
                 status[fin_run] = 1
                 iterations[fin_run] = it - 1
                 codes_all[:, fin_run] = codes[:, done]
-                keep = ~done
-                run, xN, xT, codes, u, pk, pj, al = (
-                    run[keep],
-                    xN[:, keep],
-                    xT[:, keep],
-                    codes[:, keep],
-                    u[:, :, keep],
-                    pk[keep],
-                    pj[keep],
-                    al[:, keep],
-                )
+                keep_only(~done)
                 k = len(run)
                 if not k:
                     break
         cols = np.arange(k)
-        J = contrib.take(codes * (n * count) + fin_off + run, axis=1).sum(axis=1)  # (6, k)
         pNN, pNT, pTT = PNN[codes], PNT[codes], PTT[codes]
         cN, cT = rowN[pj], rowT[pj]
         kNN, kNT, kTT = pNN[pk, cols], pNT[pk, cols], pTT[pk, cols]
         qN = kNN * cN + kNT * cT
         qT = kNT * cN + kTT * cT
-        pk0 = pk[None, :]
         (t0, t1_, t2_), sing = _solve3v(
             J, (nx[pk, 0] * qN + tx[pk, 0] * qT, ny[pk, 0] * qN + ty[pk, 0] * qT, al[pk, cols] * qN + q[pk, 0] * qT)
         )
@@ -1507,14 +1814,14 @@ def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
         zT = pNT * wN + pTT * wT
         zz = (zN * zN + zT * zT).sum(axis=0)
         vN, vT = wN - zN, wT - zT
-        r = RN[:, codes] * vN + RT[:, codes] * vT  # (3, n, k), zero on inactive rows
+        r = RN.take(codes, axis=1) * vN + RT.take(codes, axis=1) * vT  # (3, n, k), zero on inactive rows
         pos = r > 0.0
         ratio = np.where(pos, u / np.where(pos, r, 1.0), np.inf).reshape(3 * n, k)
         bidx = ratio.argmin(axis=0)
         t1 = ratio[bidx, cols]
         dependent = zz <= ACTIVE_SET_DEPENDENT_RTOL
         infeasible = dependent & ~(t1 < np.inf)
-        sp = rowN[pj] * xN[pk, cols] + rowT[pj] * xT[pk, cols] - rowd3[pj, 0, 0]
+        sp = cN * xN[pk, cols] + cT * xT[pk, cols] - rowd[pj]
         t2 = np.where(dependent, np.inf, -sp / np.where(dependent, 1.0, zz))
         full = ~dependent & (t2 <= t1)
         t = np.where(full, t2, np.where(infeasible, 0.0, t1))
@@ -1523,14 +1830,18 @@ def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
         xT = xT + tm * zT
         u -= t * r
         u[pj, pk, cols] += t
-        # add p (full step) or drop the blocking constraint (partial step)
-        addm = full
-        codes[pk[addm], cols[addm]] |= 1 << pj[addm]
-        dropm = ~full & ~infeasible
-        bi, bj = bidx[dropm] % n, bidx[dropm] // n
-        codes[bi, cols[dropm]] &= ~(1 << bj)
-        u[bj, bi, cols[dropm]] = 0.0
-        pk = np.where(addm, -1, pk)
+        # add p (full step) or drop the blocking half-plane (partial step); update J by that finger
+        drop = ~full & ~infeasible & ~sing
+        change = full & ~sing | drop
+        fi = np.where(full, pk, bidx % n)
+        fj = np.where(full, pj, bidx // n)
+        old = codes[fi, cols]
+        new = np.where(full, old | 1 << fj, old & ~(1 << fj))
+        ci = cols[change]
+        codes[fi[change], ci] = new[change]
+        u[fj[drop], fi[drop], cols[drop]] = 0.0
+        J[:, ci] += blocks.finger(fi[change], new[change], run[ci]) - blocks.finger(fi[change], old[change], run[ci])
+        pk = np.where(full, -1, pk)
         stop = infeasible | sing
         if stop.any():
             sel = infeasible & ~sing
@@ -1539,18 +1850,7 @@ def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
             status[where] = 2
             status[run[sing]] = 3
             iterations[run[stop]] = it
-            keep = ~stop
-            run, xN, xT, codes, u, pk, pj, al = (
-                run[keep],
-                xN[:, keep],
-                xT[:, keep],
-                codes[:, keep],
-                u[:, :, keep],
-                pk[keep],
-                pj[keep],
-                al[:, keep],
-            )
-        del pk0
+            keep_only(~stop)
     if len(run):
         status[run] = 3
         iterations[run] = _MAX_ITER
@@ -1561,9 +1861,10 @@ def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
     xT_all = np.full((n, count), np.nan)
     opt = np.flatnonzero(status == 1)
     if len(opt):
-        g = _Geo(solver, alpha[:, opt])
-        lam, xNo, xTo, sing = _face_v(g, b, tab_arr, codes_all[:, opt])
-        res, ok = _kkt_v(g, b, m, tab, tab_arr, codes_all[:, opt], lam, xNo, xTo)
+        go = g.sub(opt)
+        co = codes_all[:, opt]
+        lam, xNo, xTo, sing = _face_v(go, b, tab_arr, co, blocks.jacobian(co, opt))
+        res, ok = _kkt_v(go, b, m, tab, tab_arr, co, lam, xNo, xTo)
         ok &= ~sing
         xN_all[:, opt] = xNo
         xT_all[:, opt] = xTo
@@ -1579,7 +1880,7 @@ def _solve_arrays(solver: ForceSolver, alpha, b, m, tab):
         nxc, nyc = solver.normals[:, 0][:, None], solver.normals[:, 1][:, None]
         txc, tyc, qc = solver.tangents[:, 0][:, None], solver.tangents[:, 1][:, None], solver._q[:, None]
         rho = nxc * y[0] + nyc * y[1] + a * y[2] + solver.mu * abs(txc * y[0] + tyc * y[1] + qc * y[2])
-        gap = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] - m * _rowsum(rho)
+        gap = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] - m * rho.sum(axis=0)
         good = (gap > FORCE_RTOL) & (rho.max(axis=0) <= FARKAS_RECESSION_RTOL) & np.isfinite(norm)
         gap_all[inf] = gap
         y_all[:, inf] = y
@@ -1619,28 +1920,33 @@ def solve_forces(
         For invalid inputs.
     """
     _validate.check_polygon(polygon)
-    edge_tuple = _validate.check_edges(edges, polygon)
-    friction = _validate.check_mu(mu)
-    normal = _validate.check_nonnegative("min_normal", min_normal)
-    n = len(edge_tuple)
-    size = polygon.size
+    count = polygon.num_edges
+    # The package's checks (same exceptions, same messages), skipped when plain Python values
+    # pass them trivially: a tuple of distinct in-range ints, finite non-negative floats.
+    if (
+        type(edges) is tuple
+        and len(edges) >= 2
+        and all(type(e) is int and 0 <= e < count for e in edges)
+        and len(set(edges)) == len(edges)
+    ):
+        edge_tuple: tuple[int, ...] = edges
+    else:
+        edge_tuple = _validate.check_edges(edges, polygon)
+    friction = mu if type(mu) is float and 0.0 <= mu <= MU_MAX else _validate.check_mu(mu)
+    if type(min_normal) is float and 0.0 <= min_normal < math.inf:
+        normal = min_normal
+    else:
+        normal = _validate.check_nonnegative("min_normal", min_normal)
     lengths = polygon.edge_lengths.tolist()
-    try:
-        values = [float(v) for v in l]  # type: ignore[union-attr]
-    except (TypeError, ValueError, OverflowError):
-        raise InvalidInput(f"placement must be a sequence of numbers, got {l!r}") from None
-    if len(values) != n:
-        raise InvalidInput(f"placement must have {n} coordinates (one per finger), got shape ({len(values)},)")
-    tol = LENGTH_RTOL * size
-    for i, v in enumerate(values):
-        if not math.isfinite(v):
-            raise InvalidInput(f"placement coordinates must be finite, got {values}")
-        L = lengths[edge_tuple[i]]
-        if v < -tol or v > L + tol:
-            raise InvalidInput(
-                f"placement l[{i}] = {v:g} is outside edge {edge_tuple[i]}, whose positions run from 0 to {L:g}"
-            )
-        values[i] = 0.0 if v < 0.0 else (L if v > L else v)
-    w = ForceSolver._check_wrench(wrench)
-    solver = ForceSolver._light(polygon, edge_tuple, friction, normal)
-    return solver.solve(values, w, warm_start=False)
+    size = polygon.size
+    values = _check_placement(l, len(edge_tuple), [lengths[e] for e in edge_tuple], LENGTH_RTOL * size, edge_tuple)
+    w = _check_wrench(wrench)
+    solver, rows = ForceSolver._light(polygon, edge_tuple, friction, normal, values)
+    M, b, m = _scale_wrench(w, solver._c, size, normal)
+    if M == 0.0:
+        return ForceSolution(
+            True, np.zeros((solver.n, 2)), 0.0, dict.fromkeys(RESIDUAL_KEYS, 0.0), STATUS_OPTIMAL, "trivial"
+        )
+    if not M < math.inf:
+        return _refusal(solver.n, f"the load's magnitude {M:g} overflows double precision")
+    return solver._solve_scaled(values, rows, w, M, b, m, False)

@@ -23,17 +23,22 @@ from . import _validate
 from ._deprecation import renamed_keywords
 from .cone import span_vectors
 from .contact import PlanarContacts
-from .exceptions import InvalidInput, NotGraspable, SolverError
+from .exceptions import InvalidInput, NotGraspable, RequestTooLarge, SolverError
 from .force_qp import STATUS_INFEASIBLE, STATUS_REFUSED, ForceBatch, ForceSolution, ForceSolver, solve_forces
 from .hyperplanes import boundary_hyperplanes
 from .polygon import Polygon
-from .solvers import resolve_lp_solver, resolve_qp_solver, solve_least_norm
-from .tolerances import FORCE_RTOL, GENERATOR_ATOL, LENGTH_RTOL
+from .solvers import feasibility_violation, resolve_lp_solver, resolve_qp_solver, solve_least_norm
+from .tolerances import FORCE_RTOL, GENERATOR_ATOL, LENGTH_RTOL, LP_RTOL
+
+#: Most candidate generators force_cone reduces to extreme rays (each test is an NNLS).
+FORCE_CONE_LIMIT = 2_000
 
 __all__ = [
+    "FORCE_CONE_LIMIT",
     "ForceBatch",
     "ForceSolution",
     "ForceSolver",
+    "balances",
     "force_cone",
     "force_problem",
     "force_residuals",
@@ -65,6 +70,8 @@ def force_cone(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float) 
 
     Raises
     ------
+    RequestTooLarge
+        When there are more than :data:`FORCE_CONE_LIMIT` candidate generators to reduce.
     GraspRegionError
         For invalid edges, placement or mu.
     """
@@ -85,6 +92,12 @@ def force_cone(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float) 
     below = np.flatnonzero(distances < -tol)
 
     J = H.shape[1]
+    candidates = len(on) + len(above) * len(below)
+    if candidates > FORCE_CONE_LIMIT:
+        raise RequestTooLarge(
+            f"the force cone at this placement has {candidates:,} candidate generators ({J} span vectors), more "
+            f"than {FORCE_CONE_LIMIT:,} to reduce; use fewer fingers, or min_norm_forces for one force vector"
+        )
     alphas = [np.eye(J)[j] for j in on]
     for q in above:
         for r in below:
@@ -96,6 +109,30 @@ def force_cone(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float) 
     generators = contacts.forces(H @ np.array(alphas).T)
     columns = generators.reshape(len(alphas), 2 * n).T
     return _extreme_columns(columns / np.linalg.norm(columns, axis=0))
+
+
+def balances(polygon: Polygon, edges: Sequence[int], l: ArrayLike, mu: float, *, lp_solver: str | None = None) -> bool:
+    """Whether some finger forces, not all zero, hold the object in equilibrium at ``l`` (eq. 25).
+
+    One LP over the friction-cone components ``k >= 0`` with ``1'k = 1`` and force and torque
+    balance (torque in units of the object's size), decided by its least violation against
+    ``LP_RTOL``: the same answer as ``force_cone(...).shape[1] > 0`` without enumerating the
+    cone, so it works for any number of fingers.
+    """
+    _validate.check_polygon(polygon)
+    edge_tuple = _validate.check_edges(edges, polygon)
+    placement = _validate.check_placement(l, edge_tuple, polygon)
+    contacts = polygon.contacts(edge_tuple, mu)
+    resolve_lp_solver(lp_solver)
+    balance, _ = contacts.balance_rows(placement, np.zeros(3))
+    cones = contacts.friction_matrix  # (2, 2n): F = E k, finger by finger
+    m = cones.shape[1]
+    E = np.zeros((2 * contacts.fingers, m))
+    for i in range(contacts.fingers):
+        E[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = cones[:, 2 * i : 2 * i + 2]
+    A = np.vstack([balance @ E, np.ones((1, m))])
+    b = np.concatenate([np.zeros(3), [1.0]])
+    return feasibility_violation(-np.eye(m), np.zeros(m), A, b, lp_solver=lp_solver) <= LP_RTOL
 
 
 def _extreme_columns(columns: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -213,6 +250,7 @@ def min_norm_forces(
     mu: float,
     *,
     wrench: ArrayLike = (0.0, 0.0, 0.0),
+    gravity: ArrayLike | None = None,
     min_normal: float = 1.0,
     qp_solver: str | None = None,
     lp_solver: str | None = None,
@@ -240,6 +278,9 @@ def min_norm_forces(
         External wrench ``(w_x, w_y, w_tau)`` acting on the object, the torque about the origin.
         The problem is solved in units of the largest of ``min_normal``, ``|w_x|``, ``|w_y|`` and
         ``|w_tau|`` over the object's size, so any magnitude a float can hold works.
+    gravity
+        The object's weight, added to ``wrench`` at its centroid: a weight ``W`` pointing down,
+        or the weight force ``(g_x, g_y)`` (:meth:`Polygon.weight_wrench`).
     min_normal
         Least normal force each finger must press with (force units), ``>= 0``. With the
         default wrench, forces can hold the object only if every finger can press, so this can
@@ -265,13 +306,19 @@ def min_norm_forces(
     InvalidInput
         For invalid inputs, or forces too large for a float.
     """
-    edge_tuple = _validate.check_edges(edges, _validate.check_polygon(polygon))
     if qp_solver is None:
-        resolve_lp_solver(lp_solver)
-        solution = solve_forces(polygon, edge_tuple, l, mu, wrench=wrench, min_normal=min_normal)
+        # solve_forces checks every input itself, cheaply: a control loop pays for one check.
+        if lp_solver is not None:
+            resolve_lp_solver(lp_solver)
+        if gravity is not None:
+            wrench = _validate.check_load(_validate.check_polygon(polygon), wrench, gravity)
+        solution = solve_forces(polygon, edges, l, mu, wrench=wrench, min_normal=min_normal)
         if solution.held:
             return solution.forces
-        raise _unanswered_for(solution, polygon, edge_tuple, l, mu, wrench, min_normal)
+        edge_tuple = _validate.check_edges(edges, polygon)
+        raise _unanswered_for(solution, polygon, edge_tuple, l, mu, _validate.check_wrench(wrench), min_normal)
+    edge_tuple = _validate.check_edges(edges, _validate.check_polygon(polygon))
+    wrench = _validate.check_load(polygon, wrench, gravity)
     placement = _validate.check_placement(l, edge_tuple, polygon)
     contacts = polygon.contacts(edge_tuple, mu)
     load = _validate.check_wrench(wrench)
@@ -307,6 +354,7 @@ def min_norm_forces_batch(
     mu: float,
     *,
     wrench: ArrayLike = (0.0, 0.0, 0.0),
+    gravity: ArrayLike | None = None,
     min_normal: float = 1.0,
     qp_solver: str | None = None,
     lp_solver: str | None = None,
@@ -322,7 +370,7 @@ def min_norm_forces_batch(
     ----------
     placements
         ``(m, n)`` placements on ``edges``.
-    polygon, edges, mu, wrench, min_normal, qp_solver, lp_solver
+    polygon, edges, mu, wrench, gravity, min_normal, qp_solver, lp_solver
         As for :func:`min_norm_forces`.
 
     Returns
@@ -338,6 +386,7 @@ def min_norm_forces_batch(
     """
     _validate.check_polygon(polygon)
     edge_tuple = _validate.check_edges(edges, polygon)
+    wrench = _validate.check_load(polygon, wrench, gravity)
     normal = _validate.check_nonnegative("min_normal", min_normal)
     resolve_lp_solver(lp_solver)
     if qp_solver is None:
@@ -349,7 +398,7 @@ def min_norm_forces_batch(
         raise InvalidInput(f"placements must have shape (m, {len(edge_tuple)}), got {rows.shape}")
     rows = np.array([_validate.check_placement(row, edge_tuple, polygon) for row in rows]).reshape(rows.shape)
     load = _validate.check_wrench(wrench)
-    count, n = rows.shape
+    count, n = np.shape(rows)
     forces = np.full((count, n, 2), np.nan)
     held = np.zeros(count, dtype=bool)
     status = np.full(count, STATUS_INFEASIBLE, dtype=object)

@@ -468,3 +468,204 @@ def test_input_errors():
         solver.solve_batch(np.full((3, 3), 100.0))
     with pytest.raises(gr.InvalidInput, match="wrench"):
         solver.solve(PAPER_L, ("x", 0, 0))
+
+
+# ------------------------------------------------------------------ starts, warm starts, checks
+def _start_cases():
+    """(polygon, edges, mu) over several polygons, 2 to 5 fingers."""
+    out = []
+    for name, polygon in polygons():
+        for fingers in (2, 3, 4, 5):
+            if fingers > polygon.num_edges:
+                continue
+            try:
+                candidates = list(gr.analyze(polygon, fingers, 0.5).candidates)
+            except gr.GraspRegionError:
+                continue
+            if candidates:
+                out.append((name, polygon, max(candidates, key=lambda c: c.region.volume)))
+    return out
+
+
+START_CASES = _start_cases()
+
+
+def test_start_cases_cover_2_to_5_fingers():
+    assert {len(c.edges) for _, _, c in START_CASES} >= {2, 3, 4, 5}
+    assert len({name for name, _, _ in START_CASES}) >= 4
+
+
+def test_press_start_gives_the_answers_of_the_empty_start(monkeypatch):
+    """The cold start "every finger presses with m" changes the time, not the answer (>= 1000 placements)."""
+    import graspregion.force_qp as force_qp
+
+    checked = identical = used = held = 0
+    for index, (name, polygon, cand) in enumerate(START_CASES):
+        rng = np.random.default_rng(100 + index)
+        n = len(cand.edges)
+        pts = rng.uniform(0, 1, (80, n)) * cand.region.lengths
+        cx, cy = polygon.centroid
+        for k, l in enumerate(pts):
+            wrench = [(0.0, -1.0, -cx), (0.0, 0.0, 0.0), (0.4, -1.0, 0.3 * cx - cy), (0.0, -3.0, -3.0 * cx)][k % 4]
+            min_normal = [1.0, 1.0, 2.0, 0.5][k % 4]
+            solver = ForceSolver(polygon, cand.edges, 0.5, min_normal=min_normal)
+            monkeypatch.setattr(force_qp, "_PRESS_START_MIN", 0.5)
+            new = solver.solve(l, wrench, warm_start=False)
+            monkeypatch.setattr(force_qp, "_PRESS_START_MIN", np.inf)  # the empty start only
+            old = solver.solve(l, wrench, warm_start=False)
+            assert new.held == old.held and new.status == old.status, (name, cand.edges, l)
+            if new.held:
+                assert rel_diff(new.forces, old.forces) <= 1e-12, (name, cand.edges, l)
+                assert abs(new.norm2 - old.norm2) <= 1e-12 * max(1.0, old.norm2)
+                assert max(new.residuals.values()) <= 1e-6
+                held += 1
+                identical += bool(np.array_equal(new.forces, old.forces))
+                used += new.iterations < old.iterations
+            checked += 1
+    assert checked >= 1000
+    print(f"{checked} placements, {held} held, {identical} bit for bit, {used} in fewer iterations")
+    assert identical >= 0.9 * held  # the same final face: the same exact face solve
+    assert used >= 0.2 * held  # the press start does save iterations
+
+
+def test_batch_press_start_matches_the_scalar_path():
+    """Batch (vectorised press start, J updated per finger) and one-at-a-time agree, 2 to 5 fingers."""
+    for index, (name, polygon, cand) in enumerate(START_CASES):
+        rng = np.random.default_rng(200 + index)
+        pts = rng.uniform(0, 1, (120, len(cand.edges))) * cand.region.lengths
+        w = (0.0, -1.0, -polygon.centroid[0])
+        solver = ForceSolver(polygon, cand.edges, 0.5, min_normal=1.0)
+        batch = solver.solve_batch(pts, w)
+        for k, l in enumerate(pts):
+            one = solver.solve(l, w, warm_start=False)
+            assert batch.held[k] == one.held, (name, cand.edges, l)
+            if one.held:
+                assert rel_diff(batch.forces[k], one.forces) <= 1e-12
+                assert batch.residuals["stationarity"][k] <= 1e-6
+        # a placement's answer does not depend on its neighbours (bit for bit)
+        shuffled = rng.permutation(len(pts))
+        again = solver.solve_batch(pts[shuffled], w)
+        ok = batch.held[shuffled]
+        assert np.array_equal(again.held, ok)
+        assert np.array_equal(again.forces[ok], batch.forces[shuffled][ok])
+
+
+def test_warm_and_cold_agree_along_a_path_with_a_changing_wrench():
+    """The control-loop use: consecutive placements, a slowly tilting weight; warm = cold."""
+    polygon = PAPER
+    edges = (0, 1, 3)
+    region = gr.analyze(polygon, 3, 0.5).candidate(edges).region
+    rng = np.random.default_rng(8)
+    pts = rng.uniform(0, 1, (400, 3)) * region.lengths
+    waypoints = pts[region.contains(pts)][:6]
+    path = np.concatenate([a + np.linspace(0, 1, 60)[:, None] * (b - a) for a, b in zip(waypoints, waypoints[1:])])
+    cx, cy = polygon.centroid
+    solver = ForceSolver(polygon, edges, 0.5, min_normal=1.0)
+    methods = set()
+    for step, l in enumerate(path):
+        angle = 0.2 * np.sin(step / 20)
+        fx, fy = np.sin(angle), -np.cos(angle)
+        wrench = (fx, fy, cx * fy - cy * fx)
+        warm = solver.solve(l, wrench)
+        cold = solver.solve(l, wrench, warm_start=False)
+        methods.add(warm.method)
+        assert warm.held == cold.held
+        if cold.held:
+            assert rel_diff(warm.forces, cold.forces) <= 1e-12
+            assert max(warm.residuals.values()) <= 1e-6
+    assert "warm-start" in methods
+
+
+def test_fast_input_checks_match_the_package_checks():
+    """solve_forces skips the package's checks for plain values only; any other input is checked by them."""
+    import graspregion._validate as validate
+
+    plain = min_norm_forces_fast(PAPER, (0, 1, 3), PAPER_L, 0.5, wrench=(0.0, -1.0, -5.0))
+    for edges in ([0, 1, 3], np.array([0, 1, 3]), (np.int64(0), 1, 3)):
+        for mu in (0.5, np.float64(0.5)):
+            other = min_norm_forces_fast(
+                PAPER, edges, np.array(PAPER_L), mu, wrench=np.array([0, -1, -5]), min_normal=1
+            )
+            assert np.array_equal(other.forces, plain.forces)
+    for edges in ((0, 1, 1), (0, 1, 7), (0, True, 3), (0,), "013", (0, 1.0, 3)):
+        with pytest.raises(gr.InvalidInput) as ours:
+            min_norm_forces_fast(PAPER, edges, PAPER_L, 0.5)
+        with pytest.raises(gr.InvalidInput) as theirs:
+            validate.check_edges(edges, PAPER)
+        assert str(ours.value) == str(theirs.value)
+    for mu in (-0.5, float("nan"), float("inf"), 2e6, True):
+        with pytest.raises(gr.InvalidInput) as ours:
+            min_norm_forces_fast(PAPER, (0, 1, 3), PAPER_L, mu)
+        with pytest.raises(gr.InvalidInput) as theirs:
+            validate.check_mu(mu)
+        assert str(ours.value) == str(theirs.value)
+    for min_normal in (-1.0, float("nan"), float("inf"), False):
+        with pytest.raises(gr.InvalidInput, match="min_normal"):
+            min_norm_forces_fast(PAPER, (0, 1, 3), PAPER_L, 0.5, min_normal=min_normal)
+    with pytest.raises(gr.InvalidInput, match="finite"):
+        min_norm_forces_fast(PAPER, (0, 1, 3), (2.0, float("nan"), 1.0), 0.5)
+    with pytest.raises(gr.InvalidInput, match="3 coordinates"):
+        min_norm_forces_fast(PAPER, (0, 1, 3), np.zeros((3, 1)).ravel()[:2], 0.5)
+    with pytest.raises(gr.InvalidInput, match="sequence"):
+        min_norm_forces_fast(PAPER, (0, 1, 3), np.zeros((3, 2)), 0.5)
+    # within tolerance of an end: clipped onto the edge, as the package does
+    L1 = float(PAPER.edge_lengths[1])
+    tiny = 1e-12 * PAPER.size
+    for inside, outside in (((2.0, L1, 1.3), (2.0, L1 + tiny, 1.3)), ((2.016, 6.192, 0.0), (2.016, 6.192, -tiny))):
+        clipped = min_norm_forces_fast(PAPER, (0, 1, 3), outside, 0.5, wrench=(0.0, -1.0, -5.0))
+        exact = min_norm_forces_fast(PAPER, (0, 1, 3), inside, 0.5, wrench=(0.0, -1.0, -5.0))
+        assert clipped.held == exact.held and np.array_equal(clipped.forces, exact.forces, equal_nan=True)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3, 0.5, 1.0, 7.0])
+def test_face_tables_are_consistent(mu):
+    """Each code's multiplier rows recover v = sum_j r_j c_j, and act lists exactly its active rows."""
+    from graspregion.force_qp import _table
+
+    tab = _table(mu, 0.7)
+    rng = np.random.default_rng(1)
+    for code in range(8):
+        if tab.kind[code] < 0:
+            continue
+        active = [j for j in range(3) if code >> j & 1]
+        assert [a[0] for a in tab.act[code]] == active
+        if tab.kind[code] == 2 and len(active) == 2:  # a vertex: any v is a combination of its normals
+            v = rng.normal(size=2)
+            r = [tab.r[code][j][0] * v[0] + tab.r[code][j][1] * v[1] for j in range(3)]
+            back = sum(r[j] * np.array(tab.c[j]) for j in range(3))
+            assert np.allclose(back, v, atol=1e-12)
+        P = np.array([[tab.p[code][0], tab.p[code][1]], [tab.p[code][1], tab.p[code][2]]])
+        assert np.allclose(P @ P, P, atol=1e-12)  # a projector
+        for j in active:  # onto directions along the active half-planes' boundaries
+            assert np.allclose(P @ np.array(tab.c[j]), 0.0, atol=1e-12)
+
+
+def test_residuals_are_reported_under_their_keys():
+    from graspregion.force_qp import RESIDUAL_KEYS
+
+    solver = ForceSolver(PAPER, (0, 1, 3), 0.5, min_normal=1.0)
+    for warm_start in (False, True, True):
+        sol = solver.solve(PAPER_L, (0.0, -1.0, -PAPER.centroid[0]), warm_start=warm_start)
+        assert tuple(sol.residuals) == RESIDUAL_KEYS and max(sol.residuals.values()) <= 1e-12
+    assert sol.method == "warm-start"
+
+
+def test_the_docs_examples_run():
+    """docs/forces.md: the control loop and the batch, as printed there."""
+    import contextlib
+    import io
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "forces.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert len(blocks) == 2
+    namespace: dict = {}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        for block in blocks:
+            exec(compile(block, "docs/forces.md", "exec"), namespace)
+    step, method, iterations, residual = out.getvalue().split()
+    assert (step, method, iterations) == ("999", "warm-start", "0") and float(residual) <= 1e-12
+    batch = namespace["batch"]
+    assert batch.held.shape == (10_000,) and batch.held.any() and not batch.fallback.any()
