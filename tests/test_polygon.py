@@ -80,7 +80,6 @@ def test_thin_sliver_is_accepted():
         ([(0, 0), (1, float("inf")), (0, 1)], "vertex 1 is not a finite number"),
         ([(0, 0), ("a", 0), (0, 1)], "array of numbers"),
         ([(0, 0), (1, 0), (1, 0), (0, 1)], "edge 1 has zero length"),
-        ([(0, 0), (1, 0), (0, 1), (0, 0)], "do not repeat the first vertex"),
         ([(0, 0), (1, 1), (2, 2)], "zero area"),
         ([(0, 0), (1, 0), (2, 0), (3, 0)], "zero area"),
         ([(0, 0), (1, 1), (1, 0), (0, 1)], "self-intersecting: edges 0 and 2"),
@@ -136,3 +135,12 @@ def test_geometry_matches_the_oracle(vertices):
     assert polygon.size == pytest.approx(max(np.linalg.norm(np.asarray(vertices) - mean, axis=1)), rel=1e-15)
     assert len(polygon) == polygon.num_edges == len(vertices)
     assert repr(polygon).startswith(f"Polygon({len(vertices)} vertices, ")
+
+
+def test_a_closed_ring_is_the_same_polygon_as_the_open_one():
+    """shapely, scikit-image and trimesh repeat the first vertex at the end; the repeat is dropped."""
+    ring = gr.Polygon([(0, 0), (4, 0), (4, 3), (0, 0)])
+    open_ = gr.Polygon([(0, 0), (4, 0), (4, 3)])
+    assert ring.num_edges == 3
+    np.testing.assert_array_equal(ring.vertices, open_.vertices)
+    assert ring.area == pytest.approx(6.0)
