@@ -25,6 +25,7 @@ from .exceptions import (
     RequestTooLarge,
     SolverError,
     SolverFallbackWarning,
+    WriteError,
 )
 from .forces import (
     ForceBatch,
@@ -36,7 +37,7 @@ from .forces import (
     min_norm_forces_batch,
 )
 from .independent import IndependentBox
-from .placement import OptimalPlacement, optimal_placement
+from .placement import OptimalPlacement, PlacementBatch, optimal_placement, optimal_placements
 from .polygon import Polygon
 from .polytope import Polytope, compute_polytope_vertices, polytope_from_halfspaces
 from .quality import grasp_quality
@@ -60,6 +61,7 @@ __all__ = [
     "InvalidPolygon",
     "NotGraspable",
     "OptimalPlacement",
+    "PlacementBatch",
     "Piece",
     "PlanarContacts",
     "Polygon",
@@ -68,6 +70,7 @@ __all__ = [
     "RequestTooLarge",
     "SolverError",
     "SolverFallbackWarning",
+    "WriteError",
     "analyze",
     "available_lp_solvers",
     "available_qp_solvers",
@@ -79,6 +82,7 @@ __all__ = [
     "min_norm_forces",
     "min_norm_forces_batch",
     "optimal_placement",
+    "optimal_placements",
     "polytope_from_halfspaces",
     "primitive_wrenches",
     "screen",

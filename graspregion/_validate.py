@@ -88,6 +88,35 @@ def check_wrench(wrench: ArrayLike) -> NDArray[np.float64]:
     return values
 
 
+def check_gravity(gravity: object) -> NDArray[np.float64]:
+    """The weight force ``(g_x, g_y)`` from a weight ``W >= 0`` (pointing down) or a 2-vector."""
+    if isinstance(gravity, numbers.Real) and not isinstance(gravity, bool):
+        weight = float(gravity)
+        if not math.isfinite(weight) or weight < 0:
+            raise InvalidInput(
+                f"gravity must be a finite weight >= 0 (pointing down) or a force (gx, gy), got {gravity!r}"
+            )
+        return np.array([0.0, -weight])
+    try:
+        values = np.array(gravity, dtype=float)
+    except (TypeError, ValueError):
+        values = np.zeros(0)
+    if values.shape != (2,) or not np.isfinite(values).all():
+        raise InvalidInput(f"gravity must be a finite weight >= 0 (pointing down) or a force (gx, gy), got {gravity!r}")
+    return values
+
+
+def check_load(polygon: Polygon, wrench: ArrayLike, gravity: ArrayLike | None) -> NDArray[np.float64]:
+    """The external wrench to hold against: ``wrench`` plus the object's weight when ``gravity`` is given."""
+    load = check_wrench(wrench)
+    if gravity is None:
+        return load
+    total = load + polygon.weight_wrench(gravity)
+    if not np.isfinite(total).all():
+        raise InvalidInput(f"the wrench {load.tolist()} plus the weight {gravity!r} is too large for a float")
+    return total
+
+
 def check_nonnegative(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidInput(f"{name} must be a real number, got {value!r}")

@@ -10,7 +10,8 @@ independent boxes, beyond the paper, are candidate methods too.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+import numbers
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, overload
@@ -21,17 +22,31 @@ from numpy.typing import ArrayLike, NDArray
 from . import _validate
 from ._combinations import ComplementCombinations
 from ._deprecation import renamed_keywords, warn_deprecated
+from ._linalg import cross2
 from .closure import every_cone_edge_in_play, force_closure, force_closure_lp
 from .cone import span_vectors
-from .contact import PlanarContacts
+from .contact import ContactBatch, PlanarContacts, contact_batch
 from .exceptions import InvalidInput, NotGraspable
-from .hyperplanes import boundary_hyperplanes
+from .hyperplanes import HyperplaneBatch, boundary_hyperplanes, boundary_hyperplanes_batch
 from .independent import IndependentBox, largest_box
 from .polygon import Polygon
 from .region import Region
 from .screening import EdgeCombinations, resolve_screening, screen
+from .tolerances import RANK_RTOL
+from .volume import region_volumes, representable_box_volume
 
-__all__ = ["CLOSURE_TESTS", "REDUCTION_CHOICES", "Analysis", "Candidate", "CandidateList", "analyze"]
+__all__ = [
+    "CLOSURE_TESTS",
+    "COLUMNS",
+    "DEFAULT_COLUMNS",
+    "REDUCTION_CHOICES",
+    "SORT_KEYS",
+    "Analysis",
+    "Candidate",
+    "CandidateList",
+    "CandidateTable",
+    "analyze",
+]
 
 #: Placements per chunk in the vectorised force-closure test.
 _CLOSURE_CHUNK = 1 << 16
@@ -140,6 +155,8 @@ class Candidate:
             raise InvalidInput(f"test must be one of {', '.join(CLOSURE_TESTS)}; got {test!r}")
         values = _validate.check_placement_array(placements, self.fingers)
         flat = values.reshape(-1, self.fingers)
+        if len(flat) == 0:
+            return np.zeros(0, dtype=bool)
         if test == "lp":
             closed = force_closure_lp(self.contacts, flat, lp_solver=self.lp_solver)
         else:
@@ -274,6 +291,100 @@ class CandidateList(Sequence[Candidate]):
         return f"CandidateList({len(self)} candidates)"
 
 
+#: Values of ``Analysis.table(sort=...)`` and the columns they sort by.
+#: Sort keys of :meth:`Analysis.table` and the column each sorts by (largest first, except ``value``
+#: for ``"min-force"``, smallest first).
+SORT_KEYS = {
+    "volume": "volume",
+    "fill": "fill",
+    "closure": "force_closure_volume",
+    "epsilon": "epsilon",
+    "J": "J",
+    "value": "value",
+}
+#: The columns :meth:`Analysis.table` gives by default, and every column it can give.
+DEFAULT_COLUMNS = ("edges", "J", "volume", "box_volume", "fill")
+COLUMNS = ("index", *DEFAULT_COLUMNS, "force_closure_volume", "epsilon", "placement", "value")
+#: Relative tolerance of the ``epsilon`` column's certified search (:func:`optimal_placement`).
+EPSILON_TABLE_RTOL = 1e-2
+#: Candidates per block of the batched computations (bounds memory whatever their number).
+_BLOCK = 8192
+
+
+class CandidateTable(Mapping[str, NDArray[Any]]):
+    """Every candidate's results as named numpy columns (:meth:`Analysis.table`).
+
+    A mapping from column name to an array with one row per candidate: ``edges`` is ``(m, n)``,
+    ``placement`` ``(m, n)``, the others ``(m,)``. Turn it into a table of another library with
+    :meth:`to_pandas` or :meth:`to_arrow` (or ``pandas.DataFrame(table.flat())``).
+    """
+
+    def __init__(self, columns: Mapping[str, NDArray[Any]]) -> None:
+        self._columns = {name: _readonly_any(values) for name, values in columns.items()}
+        lengths = {len(values) for values in self._columns.values()}
+        if len(lengths) > 1:  # pragma: no cover - built consistently by Analysis.table
+            raise ValueError("columns of different lengths")
+
+    def __getitem__(self, name: str) -> NDArray[Any]:
+        return self._columns[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._columns)
+
+    def __len__(self) -> int:
+        return len(self._columns)
+
+    @property
+    def rows(self) -> int:
+        """Number of candidates (rows)."""
+        return len(next(iter(self._columns.values()))) if self._columns else 0
+
+    def flat(self) -> dict[str, NDArray[Any]]:
+        """One-dimensional columns: ``edges`` becomes ``edge_0 .. edge_{n-1}``, ``placement`` ``l_0 ..``."""
+        out: dict[str, NDArray[Any]] = {}
+        for name, values in self._columns.items():
+            if values.ndim == 2:
+                prefix = "edge" if name == "edges" else "l"
+                for i in range(values.shape[1]):
+                    out[f"{prefix}_{i}"] = values[:, i]
+            else:
+                out[name] = values
+        return out
+
+    def to_pandas(self) -> Any:
+        """A :class:`pandas.DataFrame` with the :meth:`flat` columns (needs pandas)."""
+        try:
+            import pandas
+        except ImportError:
+            raise InvalidInput("to_pandas needs pandas: pip install pandas") from None
+        return pandas.DataFrame(self.flat())
+
+    def to_arrow(self) -> Any:
+        """A :class:`pyarrow.Table`; ``edges`` and ``placement`` are fixed-size list columns (needs pyarrow)."""
+        try:
+            import pyarrow as pa
+        except ImportError:
+            raise InvalidInput("to_arrow needs pyarrow: pip install graspregion[batch]") from None
+        arrays = {}
+        for name, values in self._columns.items():
+            if values.ndim == 2:
+                arrays[name] = pa.FixedSizeListArray.from_arrays(pa.array(values.reshape(-1)), values.shape[1])
+            else:
+                arrays[name] = pa.array(values)
+        return pa.table(arrays)
+
+    def head(self, rows: int) -> CandidateTable:
+        """The first ``rows`` rows."""
+        return CandidateTable({name: values[:rows] for name, values in self._columns.items()})
+
+    def to_dicts(self) -> list[dict[str, Any]]:
+        """One JSON-ready dict per candidate."""
+        return [{name: values[k].tolist() for name, values in self._columns.items()} for k in range(self.rows)]
+
+    def __repr__(self) -> str:
+        return f"CandidateTable({self.rows} candidates: {', '.join(self._columns)})"
+
+
 @dataclass(frozen=True, eq=False)
 class Analysis:
     """Result of :func:`analyze`.
@@ -295,8 +406,295 @@ class Analysis:
     candidates: CandidateList
     rejected: ComplementCombinations
 
+    # ------------------------------------------------------------------ whole objects, batched
+    def _batched(self, progress: Callable[[int, int], None] | None) -> dict[str, NDArray[Any]]:
+        """J, fill fractions and force-closure flags of every candidate, block by block, cached."""
+        cached = self.__dict__.get("_whole")
+        if cached is not None:
+            return cached
+        combos = self.candidates.combinations.array
+        m = len(combos)
+        J = np.zeros(m, dtype=np.intp)
+        fill = np.zeros(m)
+        closure = np.zeros(m, dtype=bool)
+        polygon, mu = self.polygon, self.mu
+        for start in range(0, m, _BLOCK):
+            block = combos[start : start + _BLOCK].astype(np.intp)
+            contacts = contact_batch(polygon, block, mu)
+            batch = boundary_hyperplanes_batch(contacts)
+            stop = start + len(block)
+            J[start:stop] = batch.J
+            fill[start:stop] = region_volumes(
+                batch.A, batch.b, batch.mask, contacts.lengths, polygon.size, fractions=True
+            )
+            closure[start:stop] = _closure_possible(contacts, batch, polygon, mu)
+            if progress is not None:
+                progress(stop, m)
+        if progress is not None and m == 0:
+            progress(0, 0)
+        result = {"J": J, "fill": fill, "closure": closure}
+        object.__setattr__(self, "_whole", result)  # the same values whichever thread stores them
+        return result
+
+    def fill_fractions(self, *, progress: Callable[[int, int], None] | None = None) -> NDArray[np.float64]:
+        """Every candidate's exact fill fraction (volume over box volume), ``(m,)``, in candidate order.
+
+        Computed in blocks across candidates, vectorised (:mod:`graspregion.volume`), in units of
+        the object's size: the same at every scale. ``progress(done, total)`` is called after each
+        block.
+        """
+        return self._batched(progress)["fill"].copy()
+
+    def box_volumes(self) -> NDArray[np.float64]:
+        """Every candidate's edge-box volume ``prod(L)``, ``(m,)``.
+
+        Raises
+        ------
+        InvalidInput
+            When they are outside the range of a float (use :meth:`fill_fractions`).
+        """
+        lengths = self.polygon.edge_lengths[self.candidates.combinations.array.astype(np.intp)]
+        with np.errstate(over="ignore", under="ignore"):
+            boxes = np.prod(lengths, axis=1)
+        bad = np.flatnonzero(~np.isfinite(boxes) | (boxes < np.finfo(float).tiny))
+        if len(bad):
+            representable_box_volume(lengths[bad[0]], self.polygon.size)  # raises, saying why
+        return boxes
+
+    def volumes(self, *, progress: Callable[[int, int], None] | None = None) -> NDArray[np.float64]:
+        """Every candidate's exact region volume (eq. 24), ``(m,)``, in the order of :attr:`candidates`.
+
+        Batched across candidates (:meth:`fill_fractions` times :meth:`box_volumes`), equal to each
+        ``candidate.region.volume``. ``progress(done, total)`` is called after each block.
+        """
+        return self.fill_fractions(progress=progress) * self.box_volumes()
+
+    def force_closure_volumes(self, *, progress: Callable[[int, int], None] | None = None) -> NDArray[np.float64]:
+        """Every candidate's force-closure volume, ``(m,)``: its region's volume, or 0.
+
+        See :attr:`Candidate.force_closure_volume`.
+
+        The force-closure set is the region's interior minus sets of measure zero when every
+        friction-cone edge appears in some span vector and the primitive wrenches span R^3 at a
+        generic placement; else it is empty. Both tests are vectorised across candidates.
+        """
+        whole = self._batched(progress)
+        return np.where(whole["closure"] & (whole["fill"] > 0), self.volumes(), 0.0)
+
+    def table(
+        self,
+        columns: Sequence[str] = DEFAULT_COLUMNS,
+        *,
+        sort: str | None = None,
+        nonempty: bool = False,
+        limit: int | None = None,
+        objective: str = "min-force",
+        wrench: ArrayLike = (0.0, 0.0, 0.0),
+        gravity: ArrayLike | None = None,
+        min_normal: float = 1.0,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> CandidateTable:
+        """Every candidate's results as named numpy columns (a :class:`CandidateTable`).
+
+        Parameters
+        ----------
+        columns
+            Any of (in any order):
+
+            - ``"index"``: the candidate's position in :attr:`candidates` (after sorting and
+              filtering, the way back to each :class:`Candidate`);
+            - ``"edges"`` ``(m, n)``, ``"J"`` (span vectors), ``"volume"``, ``"box_volume"`` and
+              ``"fill"`` (the default set; batched, exact);
+            - ``"force_closure_volume"`` (batched, exact);
+            - ``"epsilon"``: the best Ferrari-Canny epsilon (L1) over the candidate's placements,
+              certified to within :data:`EPSILON_TABLE_RTOL` (relative) by
+              :func:`graspregion.optimal_placement`; 0 where no placement is in force closure.
+              One search per candidate with force closure (about 0.1-0.5 s each): use
+              ``nonempty`` and ``limit`` with another ``sort`` to keep it to a few;
+            - ``"placement"`` ``(m, n)`` and ``"value"``: the optimal placement and its objective
+              (``objective``, ``wrench``, ``gravity``, ``min_normal``), NaN where none exists;
+              for ``"min-force"`` batched (:func:`graspregion.optimal_placements`).
+        sort
+            ``"volume"``, ``"fill"``, ``"closure"`` (force-closure volume), ``"epsilon"``,
+            ``"J"``: largest first; ``"value"``: best first (smallest ``|F|`` for
+            ``"min-force"``, largest epsilon otherwise); NaN last. Ties keep candidate order.
+            Default: candidate order (edges, lexicographic).
+        nonempty
+            Keep only candidates whose region has positive volume.
+        limit
+            Keep at most this many rows, after filtering and sorting. Columns that are not
+            needed to sort are computed for the kept rows only.
+        objective, wrench, gravity, min_normal
+            For the ``placement`` and ``value`` columns, as for
+            :func:`graspregion.optimal_placement`.
+        progress
+            ``progress(done, total)`` after each block of candidates (for each stage).
+
+        Examples
+        --------
+        >>> import graspregion as gr
+        >>> square = gr.Polygon([[0, 0], [1, 0], [1, 1], [0, 1]])
+        >>> table = gr.analyze(square, 2, 0.5).table(sort="volume")
+        >>> table["edges"].tolist(), table["fill"].round(3).tolist()
+        ([[0, 2], [1, 3]], [0.75, 0.75])
+        """
+        if isinstance(columns, str) or not isinstance(columns, Sequence):
+            raise InvalidInput(
+                f"columns must be a sequence of column names (some of {', '.join(COLUMNS)}); got {columns!r}"
+            )
+        unknown = [c for c in columns if c not in COLUMNS]
+        if unknown:
+            raise InvalidInput(f"unknown columns {unknown}; choose from {', '.join(COLUMNS)}")
+        if sort is not None and sort not in SORT_KEYS:
+            raise InvalidInput(f"sort must be one of {', '.join(SORT_KEYS)} or None, got {sort!r}")
+        if limit is not None and (isinstance(limit, bool) or not isinstance(limit, numbers.Integral) or limit < 0):
+            raise InvalidInput(f"limit must be a whole number >= 0 or None, got {limit!r}")
+        from .placement import OBJECTIVES
+
+        if objective not in OBJECTIVES:
+            raise InvalidInput(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
+        _validate.check_load(self.polygon, wrench, gravity)
+        _validate.check_nonnegative("min_normal", min_normal)
+        whole = self._batched(progress)
+        fill = whole["fill"]
+        order = np.arange(len(fill))
+        if nonempty:
+            order = order[fill[order] > 0]
+        # Batched columns (whole arrays), and under "_rows" the per-row results computed so far.
+        values: dict[str, Any] = {"fill": fill, "J": whole["J"]}
+        wanted = set(columns) | ({SORT_KEYS[sort]} if sort else set())
+        if wanted & {"volume", "box_volume", "force_closure_volume", "epsilon"}:
+            boxes = self.box_volumes()
+            values["box_volume"] = boxes
+            values["volume"] = fill * boxes
+            values["force_closure_volume"] = np.where(whole["closure"] & (fill > 0), fill * boxes, 0.0)
+        options = {"objective": objective, "wrench": wrench, "gravity": gravity, "min_normal": min_normal}
+        if sort is not None:
+            key_name = SORT_KEYS[sort]
+            key = self._expensive_column(key_name, order, values, options, progress)
+            if key_name == "value" and objective == "min-force":
+                key = -key
+            key = np.where(np.isnan(key), -np.inf, key)
+            order = order[np.argsort(-key, kind="stable")]
+        if limit is not None:
+            order = order[: int(limit)]
+        out: dict[str, NDArray[Any]] = {}
+        for name in columns:
+            if name == "edges":
+                out[name] = self.candidates.combinations.array[order].astype(np.int64)
+            elif name == "index":
+                out[name] = order.astype(np.int64)
+            else:
+                out[name] = self._expensive_column(name, order, values, options, progress)
+        return CandidateTable(out)
+
+    def _expensive_column(
+        self,
+        name: str,
+        order: NDArray[np.intp],
+        values: dict[str, Any],
+        options: dict[str, Any],
+        progress: Callable[[int, int], None] | None,
+    ) -> NDArray[Any]:
+        """Column ``name`` at the rows ``order``: batched columns are indexed, the others computed (and kept)."""
+        if name in values:
+            return values[name][order]
+        cache = values.setdefault("_rows", {})
+        missing = np.array([k for k in order.tolist() if (name, k) not in cache], dtype=np.intp)
+        if len(missing):
+            if name == "epsilon":
+                computed = {"epsilon": self._epsilons(missing, values["force_closure_volume"], progress)}
+            else:
+                computed = self._placements(missing, options, progress)
+            for column, array in computed.items():
+                for k, row in zip(missing.tolist(), array, strict=True):
+                    cache[(column, k)] = row
+        rows = [cache[(name, k)] for k in order.tolist()]
+        if name == "placement":
+            return np.array(rows, dtype=float).reshape(len(order), self.fingers)
+        return np.array(rows, dtype=float)
+
+    def _placements(
+        self, rows: NDArray[np.intp], options: dict[str, Any], progress: Callable[[int, int], None] | None
+    ) -> dict[str, NDArray[np.float64]]:
+        from .placement import optimal_placements
+
+        found = optimal_placements([self.candidates[int(k)] for k in rows], progress=progress, **options)
+        return {"placement": found.placements, "value": found.values}
+
+    def _epsilons(
+        self,
+        rows: NDArray[np.intp],
+        closure_volumes: NDArray[np.float64],
+        progress: Callable[[int, int], None] | None,
+    ) -> NDArray[np.float64]:
+        from .placement import optimal_placement
+
+        result = np.zeros(len(rows))
+        searched = [i for i, k in enumerate(rows.tolist()) if closure_volumes[k] > 0]
+        for done, i in enumerate(searched, start=1):
+            try:
+                best = optimal_placement(
+                    self.candidates[int(rows[i])], objective="epsilon-l1", tolerance=EPSILON_TABLE_RTOL
+                )
+            except NotGraspable:  # force closure on too thin a set for the search to find
+                continue
+            result[i] = best.value
+            if progress is not None:
+                progress(done, len(searched))
+        return result
+
+    def iter_candidates(self, order: Sequence[int] | None = None) -> Iterator[Candidate]:
+        """Every candidate (or those at the indices in ``order``), made fresh and not kept.
+
+        For a whole object's pieces and vertices in bounded memory: each candidate (and its
+        region, once built) is dropped when the loop moves on, unlike :attr:`candidates`, which
+        keeps every candidate it has made.
+        """
+        combos = self.candidates.combinations
+        indices = range(len(combos)) if order is None else order
+        for index in indices:
+            yield Candidate(
+                self.polygon, combos[int(index)], self.mu, self.candidates._lp_solver, self.candidates._reduction
+            )
+
+    def to_dict(
+        self,
+        *,
+        pieces: bool = False,
+        limit: int | None = None,
+        closure: bool = False,
+        sort: str | None = None,
+        nonempty: bool = False,
+        lp_solver: str | None = None,
+    ) -> dict[str, Any]:
+        """The analysis as JSON-ready data (plain lists and numbers; see :func:`graspregion.io.analysis_to_dict`).
+
+        ``json.dumps(analysis.to_dict())`` is the file ``graspregion analyze --json`` writes: a
+        summary per candidate, with ``pieces=True`` also their pieces and vertices.
+        """
+        from .io import analysis_to_dict
+
+        return analysis_to_dict(
+            self, lp_solver=lp_solver, limit=limit, closure=closure, pieces=pieces, sort=sort, nonempty=nonempty
+        )
+
     def candidate(self, edges: Sequence[int]) -> Candidate:
-        """The candidate on these edges (in any order)."""
+        """The candidate on these edges (in any order).
+
+        Edges are integer indices (Python or numpy integers); strings and floats are refused, as
+        everywhere else in the API.
+
+        Raises
+        ------
+        InvalidInput
+            When ``edges`` are not integers, or are not a candidate of this analysis.
+        """
+        if isinstance(edges, str | bytes) or not isinstance(edges, Sequence | np.ndarray):
+            raise InvalidInput(f"edges must be a sequence of edge indices, got {edges!r}")
+        for edge in edges:
+            if isinstance(edge, bool) or not isinstance(edge, numbers.Integral):
+                raise InvalidInput(f"edge indices must be integers, got {edge!r}")
         key = tuple(sorted(int(e) for e in edges))
         index = self.candidates.combinations.index_of(key)
         if index is None:
@@ -374,6 +772,36 @@ def analyze(
         CandidateList(polygon, accepted, friction, lp_solver, reduction),
         ComplementCombinations(polygon.num_edges, count, accepted),
     )
+
+
+def _closure_possible(contacts: ContactBatch, batch: HyperplaneBatch, polygon: Polygon, mu: float) -> NDArray[np.bool_]:
+    """Per candidate: every cone edge in some span vector, and rank-3 primitive wrenches.
+
+    The rank is tested at a generic placement: the rank condition fails on a set of measure zero,
+    or everywhere.
+    """
+    in_play = (batch.H.max(axis=2) > 0).all(axis=1) & (batch.J > 0)
+    K, n = contacts.lengths.shape
+    generic = 0.5 + 0.1 * np.sin(np.arange(1, n + 1))  # an interior, non-special point of each box
+    points = polygon.reference_point + contacts.arms + (contacts.lengths * generic)[..., None] * contacts.tangents
+    arms = points - polygon.centroid  # (K, n, 2)
+    cones = contacts.cone_edges * np.hypot(1.0, mu)  # (K, n, 2 cone edges, 2)
+    forces = cones.reshape(K, 2 * n, 2)  # rows of W: forces.T; torque row below, over the size
+    torque = cross2(np.repeat(arms, 2, axis=1), forces) / polygon.size  # (K, 2n)
+    gram = np.einsum("kmi,kmj->kij", forces, forces)  # (K, 2, 2)
+    det = gram[:, 0, 0] * gram[:, 1, 1] - gram[:, 0, 1] ** 2
+    full = det > RANK_RTOL * np.maximum(gram[:, 0, 0] * gram[:, 1, 1], 1e-300)
+    safe = np.where(full[:, None, None], gram, np.eye(2))
+    coefficients = np.linalg.solve(safe, np.einsum("kmi,km->ki", forces, torque)[..., None])[..., 0]
+    residual = torque - np.einsum("kmi,ki->km", forces, coefficients)
+    scale = np.maximum(np.linalg.norm(torque, axis=1), 1.0)
+    return in_play & full & (np.linalg.norm(residual, axis=1) > RANK_RTOL * scale)
+
+
+def _readonly_any(values: ArrayLike) -> NDArray[Any]:
+    array = np.array(values)
+    array.setflags(write=False)
+    return array
 
 
 def _readonly(values: ArrayLike) -> NDArray[np.float64]:

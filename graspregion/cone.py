@@ -8,15 +8,21 @@ The finger-force components that balance forces form the pointed polyhedral cone
 from __future__ import annotations
 
 import itertools
+import math
 from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ._linalg import cross2
+from .exceptions import RequestTooLarge
 from .tolerances import DIRECTION_TOL
 
-__all__ = ["span_vectors", "span_vectors_batch"]
+__all__ = ["SUPPORT_LIMIT", "span_vectors", "span_vectors_batch"]
+
+#: Most triples of friction-cone directions (possible supports of a span vector) examined: about
+#: 80 fingers, a few seconds and a few hundred MB.
+SUPPORT_LIMIT = 100_000
 
 
 def span_vectors(E1: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -40,37 +46,14 @@ def span_vectors(E1: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     directions = np.asarray(E1, dtype=float).T
     m = len(directions)
-    rays: list[NDArray[np.float64]] = []
-
-    pairs = np.array(list(itertools.combinations(range(m), 2)), dtype=int).reshape(-1, 2)
-    a, b = directions[pairs[:, 0]], directions[pairs[:, 1]]
-    cross = cross2(a, b)
-    antipodal = (np.abs(cross) <= DIRECTION_TOL) & (np.sum(a * b, axis=1) < 0)
-    for i, j in pairs[antipodal]:
-        ray = np.zeros(m)
-        ray[[i, j]] = 1.0
-        rays.append(ray)
-
-    triples = np.array(list(itertools.combinations(range(m), 3)), dtype=int).reshape(-1, 3)
-    if len(triples):
-        p, q, r = (directions[triples[:, k]] for k in range(3))
-        weights = np.column_stack([cross2(q, r), cross2(r, p), cross2(p, q)])
-        weights *= np.sign(weights[:, :1])
-        positive = np.all(weights > DIRECTION_TOL, axis=1)
-        for (i, j, k), w in zip(triples[positive], weights[positive], strict=True):
-            ray = np.zeros(m)
-            ray[[i, j, k]] = w / w.max()
-            rays.append(ray)
-
-    if not rays:
-        return np.zeros((m, 0))
-    H = np.array(rays)
-    # Rounding only to make equal rays compare equal; the stored values are unrounded.
-    keys = np.round(H, 12)
-    _, first = np.unique(keys, axis=0, return_index=True)
-    H, keys = H[first], keys[first]
-    order = np.lexsort(keys.T[::-1])
-    return H[order].T
+    supports = math.comb(m, 3)
+    if supports > SUPPORT_LIMIT:
+        raise RequestTooLarge(
+            f"{m // 2} fingers have C({m}, 3) = {supports:,} possible supports of span vectors, more than "
+            f"{SUPPORT_LIMIT:,}; use fewer fingers"
+        )
+    _, _, rays = span_vectors_batch(directions[None])
+    return rays.T.copy() if len(rays) else np.zeros((m, 0))
 
 
 @cache

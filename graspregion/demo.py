@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from ._table import fixed_point, format_matrix, format_table
 from .analysis import analyze
+from .exceptions import InvalidInput
 from .forces import force_cone, min_norm_forces
 from .paper import PAPER_MU, paper_polygon
 from .screening import equilibrium_margin
@@ -172,7 +173,10 @@ def write_paper_figures(directory: str | Path) -> list[Path]:
     from .io import write_figure
 
     folder = Path(directory)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exn:
+        raise InvalidInput(f"cannot create --plot-dir {directory}: {exn.strerror or exn}") from None
     polygon = paper_polygon()
     mu = PAPER_MU
     two = analyze(polygon, 2, mu).candidate((1, 3))

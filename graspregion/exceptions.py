@@ -22,6 +22,7 @@ __all__ = [
     "RequestTooLarge",
     "SolverError",
     "SolverFallbackWarning",
+    "WriteError",
 ]
 
 
@@ -67,6 +68,13 @@ class SolverError(GraspRegionError, RuntimeError):
 
     def __reduce__(self) -> tuple[type[SolverError], tuple[str, str, str]]:
         return (type(self), (self.solver, self.status, self.detail))
+
+
+class WriteError(GraspRegionError, OSError):
+    """Writing an output failed on the way (no space left on the device, an I/O error).
+
+    Not bad input: the destination was valid. Nothing partial is left behind.
+    """
 
 
 class SolverFallbackWarning(UserWarning):

@@ -41,13 +41,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._deprecation import renamed_keywords
-from .exceptions import InvalidInput, NotGraspable, SolverError
+from .exceptions import InvalidInput, NotGraspable, RequestTooLarge, SolverError
 from .solvers import run_cvxpy, with_fallbacks
 from .tolerances import CLOSURE_MARGIN_RTOL, FLAT_RTOL, LENGTH_RTOL, ROUNDING_ATOL, SIGN_RTOL, TIE_RTOL, VERTEX_RTOL
 
 __all__ = ["IndependentBox", "largest_box"]
 
 OBJECTIVES = ("volume", "width")
+#: Most pair problems a box search may solve (each a small convex problem, a few ms).
+PAIR_LIMIT = 4_000
 
 
 @dataclass(frozen=True)
@@ -142,6 +144,11 @@ def largest_box(
     n, J = A.shape
     if J == 0:
         raise NotGraspable(f"edges {edges} have no span vectors: no placement is graspable")
+    if J * J > PAIR_LIMIT:
+        raise RequestTooLarge(
+            f"the largest box solves one convex problem per pair of span vectors: {J} span vectors make "
+            f"{J * J:,} (limit {PAIR_LIMIT:,}); use fewer fingers"
+        )
     sign = 1.0 if np.all(A >= -SIGN_RTOL * np.abs(A).max()) else -1.0
     if sign < 0 and not np.all(A <= SIGN_RTOL * np.abs(A).max()):  # pragma: no cover - impossible for a polygon
         raise InvalidInput("the hyperplanes are not monotone: A must have one sign")

@@ -457,12 +457,22 @@ def _subsets(m: int, n: int) -> NDArray[np.intp]:
 
 
 def _unique_points(points: NDArray[np.float64], tol: float) -> NDArray[np.float64]:
-    """Merge points closer than ``tol`` (infinity norm), keeping the first of each cluster."""
-    kept: list[NDArray[np.float64]] = []
-    for point in points[np.lexsort(points.T[::-1])] if len(points) else points:
-        if not any(np.max(np.abs(point - other)) <= tol for other in kept):
-            kept.append(point)
-    return np.array(kept).reshape(-1, points.shape[1]) + 0.0  # no negative zeros
+    """Merge points closer than ``tol`` (infinity norm), keeping the first of each cluster.
+
+    In lexicographic order, a point is kept unless a kept point before it is within ``tol``.
+    Sorted by the first coordinate, those can only lie in a window ``x - tol <= x_j``, so only
+    the points with an earlier one in their window (the duplicates, few) are looked at.
+    """
+    if len(points) == 0:
+        return points.reshape(0, points.shape[-1]) + 0.0
+    ordered = points[np.lexsort(points.T[::-1])]
+    first = np.searchsorted(ordered[:, 0], ordered[:, 0] - tol, side="left")
+    kept = np.ones(len(ordered), dtype=bool)
+    for i in np.flatnonzero(first < np.arange(len(ordered))).tolist():
+        window = slice(int(first[i]), i)
+        near = np.max(np.abs(ordered[window] - ordered[i]), axis=1) <= tol
+        kept[i] = not bool(np.any(near & kept[window]))
+    return ordered[kept] + 0.0  # no negative zeros
 
 
 def _affine_dimension(vertices: NDArray[np.float64], tol: float) -> int:

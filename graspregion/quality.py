@@ -86,6 +86,7 @@ def grasp_quality(
     *,
     measure: str = "epsilon-l1",
     wrench: ArrayLike = (0.0, 0.0, 0.0),
+    gravity: ArrayLike | None = None,
     min_normal: float = 1.0,
     torque_scale: float | None = None,
     qp_solver: str | None = None,
@@ -101,7 +102,7 @@ def grasp_quality(
         ``(m, n)`` placements (or one ``(n,)``); an empty ``(0, n)`` array gives an empty result.
     measure
         ``"epsilon-l1"`` (default), ``"epsilon-linf"`` or ``"min-force"``.
-    wrench, min_normal, qp_solver, lp_solver
+    wrench, gravity, min_normal, qp_solver, lp_solver
         For ``"min-force"``, as for :func:`graspregion.min_norm_forces`.
     torque_scale
         ``rho`` for the epsilons; default :attr:`Polygon.size`.
@@ -128,11 +129,14 @@ def grasp_quality(
             rows,
             friction,
             wrench=wrench,
+            gravity=gravity,
             min_normal=min_normal,
             qp_solver=qp_solver,
             lp_solver=lp_solver,
         )
-        magnitudes = np.linalg.norm(batch.forces.reshape(len(rows), -1), axis=1)
+        largest = np.nanmax(np.abs(batch.forces.reshape(len(rows), -1)), axis=1, initial=0.0)
+        safe = np.where(largest > 0, largest, 1.0)  # |F| without overflow at any magnitude
+        magnitudes = safe * np.linalg.norm(batch.forces.reshape(len(rows), -1) / safe[:, None], axis=1)
         return np.where(batch.held, magnitudes, np.inf)
     rho = polygon.size if torque_scale is None else _validate.check_positive("torque_scale", torque_scale)
     return epsilons(Candidate(polygon, edge_tuple, friction), rows, "l1" if measure == "epsilon-l1" else "linf", rho)

@@ -19,6 +19,7 @@ the :class:`~graspregion.analysis.Candidate`'s.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, NamedTuple
@@ -28,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._deprecation import renamed_keywords, warn_deprecated
 from ._validate import check_placement_array
-from .exceptions import InvalidInput
+from .exceptions import InvalidInput, RequestTooLarge
 from .polytope import (
     REDUCTIONS,
     Polytope,
@@ -321,6 +322,7 @@ class Region:
         distinct = self._distinct_hyperplanes()
         if not len(distinct):
             return []
+        _check_piece_work(len(distinct), self.fingers)
         found = _batched_pieces(self._unit_A, self._unit_b, self._lengths, self._scale, distinct)
         pieces = []
         for k, (q, r, side) in enumerate(zip(found.q.tolist(), found.r.tolist(), found.side.tolist(), strict=True)):
@@ -551,6 +553,22 @@ def _batched_pieces(
         all_offsets[keep],
         (implicit | facets)[keep],
     )
+
+
+#: Most vertex systems the pieces of one region may take (about 30 s): each piece is two rows and
+#: the box, ``sum_k C(n, k) 2^(n - k) C(2, k)`` systems.
+PIECE_WORK_LIMIT = 30_000_000
+
+
+def _check_piece_work(distinct: int, n: int) -> None:
+    pieces = max(1, distinct * (distinct - 1))
+    systems = sum(math.comb(n, k) * 2 ** (n - k) * math.comb(2, k) for k in range(min(n, 2) + 1))
+    if pieces * systems > PIECE_WORK_LIMIT:
+        raise RequestTooLarge(
+            f"the region has {distinct} distinct hyperplanes: its {pieces:,} pieces in {n} dimensions need "
+            f"about {pieces * systems:.3g} vertex systems (limit {PIECE_WORK_LIMIT:.3g}); use fewer fingers "
+            "(volumes, membership and forces need no pieces)"
+        )
 
 
 def _reproduces(A: NDArray[np.float64], b: NDArray[np.float64], vertices: NDArray[np.float64], scale: float) -> bool:

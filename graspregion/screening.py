@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -178,7 +179,10 @@ def _chord_distance(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[n
 #: Most combinations each method screens unless ``max_combinations`` says otherwise: about 20 s
 #: for the closed form (0.2 us a combination), 2 minutes for the batched LP and 3 minutes for one
 #: LP per combination on a 2-core machine.
-COMBINATION_LIMITS = {"closed-form": 100_000_000, "lp": 2_000_000, "lp-loop": 200_000}
+#: Most combinations each method screens by default. The closed form's bound (C(10000, 2) fits,
+#: the 52 million of a 198-gon with 4 fingers do not) keeps the accepted combinations, two bytes
+#: per edge index, within about 100 MB per finger, and screening itself within about 10 s.
+COMBINATION_LIMITS = {"closed-form": 50_000_000, "lp": 2_000_000, "lp-loop": 200_000}
 
 
 @renamed_keywords(solver="lp_solver", method="screening")
@@ -252,12 +256,15 @@ def screen(
 def check_combination_count(d: int, n: int, screening: str, limit: int | None) -> int:
     """The number of combinations, after refusing it when it is over ``limit`` (the method's default)."""
     count = math.comb(d, n)
-    ceiling = COMBINATION_LIMITS[resolve_screening(screening, None)] if limit is None else limit
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, numbers.Integral) or limit < 0):
+        raise InvalidInput(f"max_combinations must be a whole number >= 0, got {limit!r}")
+    ceiling = COMBINATION_LIMITS[resolve_screening(screening, None)] if limit is None else int(limit)
     if count > ceiling:
         raise RequestTooLarge(
             f"{d} edges and {n} fingers make C({d}, {n}) = {count:,} edge combinations, more than the "
             f"limit of {ceiling:,} for screening {screening!r}; use fewer fingers, simplify the polygon "
-            "(fewer, longer edges), or pass a larger max_combinations if you mean it"
+            "(Polygon.simplified(max_edges=...): fewer, longer edges), or pass a larger max_combinations "
+            "if you mean it"
         )
     return count
 

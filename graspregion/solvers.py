@@ -986,6 +986,51 @@ def _active_multipliers(
     return z, multipliers[: len(A)]
 
 
+def polish_least_norm_batch(
+    G: NDArray[np.float64],
+    h: NDArray[np.float64],
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    x: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """:func:`polish` for many least-norm QPs ``min |x|^2  s.t.  G_k x <= h_k,  A_k x = b_k`` at once.
+
+    ``G`` is ``(K, r, m)``, ``A`` ``(K, p, m)``, ``x`` ``(K, m)`` approximate optima. Each block's
+    KKT system, with its active inequalities as equalities and the others' multipliers zero, is
+    solved in the least-squares sense; the polished point is accepted where stationarity, the
+    multipliers' signs (to ``KKT_RTOL``) and the constraints (to ``1e-3 KKT_RTOL``), relative to
+    ``max(1, |x|)``, hold, exactly as :func:`polish` accepts it. Returns the polished points and
+    which were accepted; the others are left for :func:`polish` and :func:`qp_residuals` one by one.
+    """
+    K, r, m = G.shape
+    p = A.shape[1]
+    size = np.maximum(1.0, np.abs(x).max(axis=1, initial=0.0))
+    active = np.einsum("krm,km->kr", G, x) - h >= -POLISH_ACTIVE_RTOL * size[:, None]
+    N = m + p + r
+    system = np.zeros((K, N, N))
+    system[:, np.arange(m), np.arange(m)] = 2.0
+    system[:, :m, m : m + p] = A.transpose(0, 2, 1)
+    system[:, :m, m + p :] = G.transpose(0, 2, 1)
+    system[:, m : m + p, :m] = A
+    system[:, m + p :, :m] = np.where(active[:, :, None], G, 0.0)
+    inactive_rows = np.where(~active, 1.0, 0.0)
+    system[:, np.arange(m + p, N), np.arange(m + p, N)] = inactive_rows
+    rhs = np.concatenate([np.zeros((K, m)), b, np.where(active, h, 0.0)], axis=1)
+    solution = np.einsum("kij,kj->ki", np.linalg.pinv(system), rhs)
+    polished, y, z = solution[:, :m], solution[:, m : m + p], solution[:, m + p :]
+    stationarity = 2.0 * polished + np.einsum("kpm,kp->km", A, y) + np.einsum("krm,kr->km", G, z)
+    tolerance = KKT_RTOL * size
+    feasibility = 1e-3 * tolerance
+    accepted = (
+        (np.abs(stationarity).max(axis=1, initial=0.0) <= tolerance)
+        & (z.min(axis=1, initial=0.0) >= -tolerance)
+        & ((np.einsum("krm,km->kr", G, polished) - h).max(axis=1, initial=0.0) <= feasibility)
+        & (np.abs(np.einsum("kpm,km->kp", A, polished) - b).max(axis=1, initial=0.0) <= feasibility)
+        & np.isfinite(polished).all(axis=1)
+    )
+    return polished, accepted
+
+
 def qp_residuals(
     P: NDArray[np.float64],
     q: NDArray[np.float64],

@@ -54,8 +54,8 @@ def test_analyze_prints_the_candidates_table():
     assert "rejected: 0,1 0,3 2,3" in result.stdout
 
 
-def test_analyze_json_to_stdout_has_the_full_result():
-    result = run("analyze", PAPER_FILE, "--fingers", "3", "--json", "-")
+def test_analyze_json_pieces_to_stdout_has_the_full_result():
+    result = run("analyze", PAPER_FILE, "--fingers", "3", "--json", "-", "--pieces")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     assert data["input"]["fingers"] == 3 and data["input"]["mu"] == 0.5
@@ -208,7 +208,7 @@ def test_plan_prints_the_best_placements_and_boxes():
     result = run("plan", PAPER_FILE, "--fingers", "2", "--mu", "0.5")
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[0] == "3 of 3 candidates have a placement; best 3 by min-force:"
+    assert lines[0].startswith("3 of 3 candidates considered; best 3 by region volume (without a load")
     assert "1.41421" in result.stdout  # the unit-normal squeeze of the opposed edges 1 and 3
     # The 2.5 x 2.5 square in the band 3.5 <= l_1 + l_3 <= 8.5 (where it slides along is not unique).
     row = next(line for line in lines if line.split()[0] == "1,3")
@@ -270,7 +270,7 @@ def test_command_line_lists_a_bounded_number_of_candidates(tmp_path):
     path.write_text(json.dumps({"vertices": big_polygon(60).tolist(), "mu": 0.5}))
     result = run("analyze", path, "--fingers", "2", "--limit", "5", "--json", tmp_path / "out.json")
     assert result.returncode == 0, result.stderr
-    assert "showing the first 5 of" in result.stdout and "more" in result.stdout
+    assert "showing 5 of" in result.stdout and "more" in result.stdout
     data = json.loads((tmp_path / "out.json").read_text())
     assert data["truncated"] is True and len(data["candidates"]) == 5 and len(data["rejected"]) == 5
     assert data["candidate_count"] + data["rejected_count"] == 60 * 59 // 2
@@ -313,7 +313,8 @@ def test_cli_reports_solver_failures_with_exit_1(tmp_path):
 
     (The pieces in the JSON are reduced by LP when an LP solver is named; ProxQP fails there.)
     """
-    result = run("analyze", PAPER_FILE, "--fingers", "3", "--lp-solver", "proxqp", "--json", tmp_path / "out.json")
+    out = tmp_path / "out.json"
+    result = run("analyze", PAPER_FILE, "--fingers", "3", "--lp-solver", "proxqp", "--json", out, "--pieces")
     if "proxqp" not in gr.available_lp_solvers():
         pytest.skip("proxqp not installed")
     assert result.returncode == 1, result.stderr
@@ -441,3 +442,226 @@ def test_deprecated_solver_option_of_check_is_the_qp_solver():
     assert bad.returncode == 2
     assert bad.stderr.splitlines()[0] == "warning: --solver is deprecated; use --qp-solver"
     assert "QP solver 'nosuch' is not installed" in bad.stderr.splitlines()[1]
+
+
+# ------------------------------------------------------------------ whole objects on the command line
+@pytest.fixture(scope="module")
+def star_file(tmp_path_factory):
+    """A random nonconvex 14-gon (3 fingers: a few hundred candidates, about half with a region)."""
+    path = tmp_path_factory.mktemp("star") / "star.json"
+    vertices = random_polygon(np.random.default_rng(21), 14, convex=False)
+    path.write_text(json.dumps({"vertices": np.asarray(vertices).tolist(), "mu": 0.4}))
+    return path
+
+
+def _star_analysis(star_file, fingers=3):
+    data = json.loads(star_file.read_text())
+    return gr.analyze(gr.Polygon(data["vertices"]), fingers, data["mu"])
+
+
+def _table_rows(stdout):
+    """(edges, volume) of each row of the analyze report's table."""
+    rows = []
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 5 and re.fullmatch(r"\d+(,\d+)+", parts[0]):
+            rows.append((tuple(int(e) for e in parts[0].split(",")), float(parts[2])))
+    return rows
+
+
+def test_analyze_lists_the_largest_regions_first_and_says_so(star_file):
+    result = run("analyze", star_file, "--fingers", "3", "--limit", "all")
+    assert result.returncode == 0, result.stderr
+    assert "candidates by region volume:" in result.stdout
+    rows = _table_rows(result.stdout)
+    analysis = _star_analysis(star_file)
+    assert len(rows) == len(analysis.candidates)
+    volumes = [volume for _, volume in rows]
+    assert volumes == sorted(volumes, reverse=True)
+    # Each printed volume is the per-candidate region's volume (to the 6 digits printed).
+    for edges, volume in rows[:10]:
+        assert volume == pytest.approx(analysis.candidate(edges).region.volume, rel=1e-5)
+    by_edges = _table_rows(run("analyze", star_file, "--fingers", "3", "--limit", "all", "--sort", "edges").stdout)
+    assert [edges for edges, _ in by_edges] == sorted(edges for edges, _ in rows)
+
+
+def test_analyze_nonempty_and_sort_by_fill(star_file):
+    result = run(
+        "analyze", star_file, "--fingers", "3", "--nonempty", "--sort", "fill", "--json", "-", "--limit", "all"
+    )
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    analysis = _star_analysis(star_file)
+    expected = sorted((c for c in analysis.candidates if c.region.volume > 0), key=lambda c: -c.region.fill_fraction)
+    assert [c["edges"] for c in data["candidates"]][:5] == [list(c.edges) for c in expected[:5]]
+    assert data["matching_count"] == len(expected) < data["candidate_count"] == len(analysis.candidates)
+    assert all(c["volume"] > 0 for c in data["candidates"])
+    fills = [c["fill_fraction"] for c in data["candidates"]]
+    assert fills == sorted(fills, reverse=True)
+    assert data["sort"] == "fill" and data["nonempty"] is True and data["truncated"] is False
+
+
+def test_analyze_json_is_a_summary_unless_pieces_are_asked_for(star_file, tmp_path):
+    summary, full = tmp_path / "summary.json", tmp_path / "full.json"
+    assert run("analyze", star_file, "--fingers", "3", "--json", summary, "--limit", "all").returncode == 0
+    assert run("analyze", star_file, "--fingers", "3", "--json", full, "--pieces", "--limit", "all").returncode == 0
+    short, long = json.loads(summary.read_text()), json.loads(full.read_text())
+    assert set(short["candidates"][0]) == {"edges", "J", "volume", "box_volume", "fill_fraction"}
+    assert {"span_vectors", "hyperplanes", "pieces"} <= set(long["candidates"][0])
+    assert summary.stat().st_size * 5 < full.stat().st_size
+    analysis = _star_analysis(star_file)
+    for entry in long["candidates"][:8]:
+        region = analysis.candidate(entry["edges"]).region
+        assert entry["volume"] == pytest.approx(region.volume, rel=1e-9, abs=1e-12)
+        assert sum(len(p["vertices"]) for p in entry["pieces"]) == sum(len(p.vertices) for p in region.pieces)
+    assert [c["edges"] for c in short["candidates"]] == [c["edges"] for c in long["candidates"]]
+
+
+def test_analyze_jsonl_streams_every_candidate_with_its_pieces(star_file, tmp_path):
+    out = tmp_path / "all.jsonl"
+    result = run("analyze", star_file, "--fingers", "3", "--limit", "all", "--jsonl", out, "--sort", "edges")
+    assert result.returncode == 0, result.stderr
+    lines = out.read_text().splitlines()
+    analysis = _star_analysis(star_file)
+    assert len(lines) == len(analysis.candidates)
+    records = [json.loads(line) for line in lines]
+    assert [r["edges"] for r in records] == [list(c.edges) for c in analysis.candidates]
+    for record in records[::17]:
+        candidate = analysis.candidate(record["edges"])
+        assert record["J"] == candidate.span_vectors.shape[1]
+        assert record["volume"] == pytest.approx(candidate.region.volume, rel=1e-9, abs=1e-12)
+        assert len(record["pieces"]) == len(candidate.region.pieces)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["all.jsonl"]
+    limited = run("analyze", star_file, "--fingers", "3", "--limit", "3", "--jsonl", "-", "--quiet")
+    assert [json.loads(line)["volume"] for line in limited.stdout.splitlines()] == sorted(
+        (r["volume"] for r in records), reverse=True
+    )[:3]
+
+
+def test_analyze_says_when_the_json_is_truncated(star_file):
+    data = json.loads(run("analyze", star_file, "--fingers", "3", "--limit", "4", "--json", "-").stdout)
+    assert data["truncated"] is True and data["listed_count"] == 4 == len(data["candidates"])
+    assert data["candidate_count"] == len(_star_analysis(star_file).candidates) > 4
+
+
+def test_analyze_quiet_prints_nothing_and_pipes_get_no_progress_bar(star_file, tmp_path):
+    quiet = run("analyze", star_file, "--fingers", "3", "--quiet", "--json", tmp_path / "q.json")
+    assert quiet.returncode == 0 and quiet.stdout == "" and quiet.stderr == ""
+    assert json.loads((tmp_path / "q.json").read_text())["candidate_count"] > 0
+    piped = run("analyze", star_file, "--fingers", "3")
+    assert piped.returncode == 0 and piped.stderr == ""
+
+
+def _run_with_terminal_stderr(*args):
+    """Run the command line with stderr on a pseudo-terminal; returns (code, stdout, what the terminal got)."""
+    import os
+    import pty
+
+    leader, follower = pty.openpty()
+    try:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "graspregion", *map(str, args)], stdout=subprocess.PIPE, stderr=follower, text=True
+        )
+        os.close(follower)
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(leader, 4096)
+            except OSError:  # the terminal closed
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+        stdout = process.stdout.read()
+        code = process.wait(timeout=120)
+    finally:
+        os.close(leader)
+    return code, stdout, b"".join(chunks).decode(errors="replace")
+
+
+def test_analyze_shows_a_progress_bar_on_a_terminal(star_file):
+    code, stdout, terminal = _run_with_terminal_stderr("analyze", star_file, "--fingers", "3")
+    assert code == 0 and "pass force screening" in stdout
+    assert "regions" in terminal and "candidates" in terminal
+    code, _, terminal = _run_with_terminal_stderr("analyze", star_file, "--fingers", "3", "--quiet")
+    assert code == 0 and terminal == ""
+
+
+def test_analyze_plot_draws_the_best_candidates(star_file, tmp_path):
+    out = tmp_path / "best.png"
+    result = run("analyze", star_file, "--fingers", "3", "--plot", out, "--limit", "2")
+    assert result.returncode == 0, result.stderr
+    assert_real_png(out)
+
+
+def test_analyze_refuses_colliding_outputs(star_file, tmp_path):
+    same = tmp_path / "same.json"
+    assert_bad_input(run("analyze", star_file, "--fingers", "3", "--json", same, "--jsonl", same), "are the same file")
+    assert_bad_input(run("analyze", star_file, "--fingers", "3", "--json", "-", "--jsonl", "-"), "stdout")
+    assert_bad_input(run("analyze", star_file, "--fingers", "3", "--pieces"), "--pieces")
+    assert_bad_input(run("analyze", star_file, "--fingers", "3", "--limit", "none"), "positive integer")
+    assert not same.exists()
+
+
+def _weight_wrench_by_hand(vertices, weight):
+    """The weight (0, -W) at the area centroid (shoelace formula), torque about the origin."""
+    x, y = np.asarray(vertices, dtype=float).T
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = cross.sum() / 2
+    cx = ((x + xn) * cross).sum() / (6 * area)
+    return [0.0, -weight, float(cx * -weight)]
+
+
+def test_check_gravity_is_the_weight_at_the_centroid():
+    vertices = json.loads(PAPER_FILE.read_text())["vertices"]
+    wrench = _weight_wrench_by_hand(vertices, 100.0)
+    at = ("--edges", "0,1,3", "--at", "1,4.3725,5", "--min-normal", "0.1")
+    by_gravity = run("check", PAPER_FILE, *at, "--gravity", "100")
+    by_hand = run("check", PAPER_FILE, *at, "--wrench", ",".join(repr(w) for w in wrench))
+    assert by_gravity.returncode == by_hand.returncode == 0, by_gravity.stderr
+    forces = [line for line in by_gravity.stdout.splitlines() if line.strip().startswith("f")]
+    assert forces and forces == [line for line in by_hand.stdout.splitlines() if line.strip().startswith("f")]
+    assert_bad_input(run("check", PAPER_FILE, *at, "--gravity", "-1"), "--gravity")
+    assert_bad_input(run("check", PAPER_FILE, *at, "--gravity", "1,2,3"), "--gravity")
+
+
+def test_plan_explains_its_ranking_and_ranks_by_force_under_gravity(star_file):
+    unloaded = json.loads(run("plan", star_file, "--fingers", "3", "--top", "4", "--json", "-").stdout)
+    assert unloaded["ranked_by"] == "volume" and "sqrt(n)" in unloaded["ranking_reason"]
+    volumes = [plan["volume"] for plan in unloaded["plans"]]
+    analysis = _star_analysis(star_file)
+    assert volumes == pytest.approx(sorted(analysis.volumes(), reverse=True)[:4], rel=1e-9)
+    loaded = json.loads(run("plan", star_file, "--fingers", "3", "--top", "4", "--gravity", "2", "--json", "-").stdout)
+    assert loaded["ranked_by"] == "objective" and loaded["considered_count"] == len(analysis.candidates)
+    values = [plan["value"] for plan in loaded["plans"]]
+    assert values == sorted(values)
+    polygon = analysis.polygon
+    wrench = _weight_wrench_by_hand(polygon.vertices, 2.0)
+    assert loaded["input"]["wrench"] == pytest.approx(wrench, rel=1e-12, abs=1e-12)
+    for plan in loaded["plans"]:
+        # The printed forces hold the object against its weight (checked by hand here).
+        edges, l, forces = plan["edges"], np.array(plan["placement"]), np.array(plan["forces"])
+        points = polygon.contact_points(edges, l)
+        assert forces.sum(axis=0) + wrench[:2] == pytest.approx([0, 0], abs=1e-6)
+        torque = np.sum(points[:, 0] * forces[:, 1] - points[:, 1] * forces[:, 0]) + wrench[2]
+        assert torque == pytest.approx(0, abs=1e-6)
+        assert np.linalg.norm(forces) == pytest.approx(plan["value"], rel=1e-9)
+    # The best plan is the best of all candidates (each solved alone).
+    best = min(
+        (gr.optimal_placement(c, gravity=2.0).value for c in analysis.candidates if _has_placement(c, 2.0)),
+        default=None,
+    )
+    assert values[0] == pytest.approx(best, rel=1e-7)
+    capped = json.loads(
+        run("plan", star_file, "--fingers", "3", "--gravity", "2", "--max-candidates", "5", "--json", "-").stdout
+    )
+    assert capped["considered_count"] == 5
+
+
+def _has_placement(candidate, gravity):
+    try:
+        gr.optimal_placement(candidate, gravity=gravity)
+    except gr.NotGraspable:
+        return False
+    return True

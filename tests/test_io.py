@@ -14,7 +14,7 @@ import graspregion as gr
 from graspregion.io import Problem, analysis_to_dict, load_problem, write_atomically, write_json
 
 HOSTILE = [
-    ('{"vertices": [[0, 0], [1, 0], [0, ' + "9" * 5000 + "]]}", "not a valid problem file"),
+    ('{"vertices": [[0, 0], [1, 0], [0, ' + "9" * 5000 + "]]}", "not valid JSON"),
     ('{"vertices": [[0, 0], [1, 0], [0, Infinity]], "mu": 0.5}', "Infinity is not allowed"),
     ('{"vertices": [[0, 0], [1, 0], [0, -Infinity]], "mu": 0.5}', "-Infinity is not allowed"),
     ('{"vertices": [[0, 0], [1, 0], [0, 1e308]], "mu": 1e400}', "too large"),
@@ -27,7 +27,7 @@ HOSTILE = [
     ("42", "JSON object"),
     ("null", "JSON object"),
     ('{"vertices": [[0, 0], [1, 0], [0, 1]], "mu": 0.5} trailing', "not valid JSON"),
-    ('{"vertices": [[0, 0], [1, 0], [0, 1]], "mu": 0.5, "mu": 5e7}', "above 1e+06"),
+    ('{"vertices": [[0, 0], [1, 0], [0, 1]], "mu": 0.5, "mu": 5e7}', "key 'mu' appears more than once"),
     ('{"a": ' * 50000 + "1" + "}" * 50000, "nested too deeply"),
     ("\ufeff" + '{"vertices": [[0, 0], [1, 0], [0, 1]], "mu": 0.5}', "not valid JSON"),
     ('{"vertices": [[0, 0], [1, 0], [0, 1]], "mu": 0.5, "name": 7}', "'name' must be a string"),
@@ -54,10 +54,10 @@ def test_unreadable_file(tmp_path, monkeypatch):
     path = tmp_path / "secret.json"
     path.write_text("{}")
 
-    def denied(self, *args, **kwargs):
+    def denied(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(Path, "read_text", denied)
+    monkeypatch.setattr("builtins.open", denied)
     with pytest.raises(gr.InvalidInput, match="cannot read .*Permission denied"):
         load_problem(path)
 
@@ -83,7 +83,7 @@ def test_a_problem_file_is_read_and_checked(tmp_path):
 
 def test_analysis_to_dict(paper):
     analysis = gr.analyze(paper, 3, 0.5, lp_solver="highs")
-    data = analysis_to_dict(analysis, lp_solver="highs", closure=True)
+    data = analysis_to_dict(analysis, lp_solver="highs", closure=True, pieces=True)
     assert data["input"]["solver"] == "highs" and data["input"]["fingers"] == 3
     assert data["candidate_count"] == 4 and data["rejected_count"] == 0 and data["truncated"] is False
     candidate = next(c for c in data["candidates"] if c["edges"] == [0, 1, 3])

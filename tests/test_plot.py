@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import oracles
 import pytest
+from helpers import random_polygon
 from scipy.optimize import linprog
 
 import graspregion as gr
@@ -406,3 +407,18 @@ def test_deprecated_polygon_argument_of_plot_on_object(paper):
     ):
         old = plot.plot_on_object(paper, candidate, ax)
     assert old["ax"] is ax and old["stretches"] == new["stretches"]
+
+
+def test_plot_analysis_draws_the_candidates_it_is_given_in_that_order():
+    polygon = gr.Polygon(random_polygon(np.random.default_rng(21), 14, convex=False))
+    analysis = gr.analyze(polygon, 3, 0.4)
+    best = analysis.table(["index"], sort="volume", limit=3)["index"]
+    drawn = plot.plot_analysis(analysis, order=best, ranking="by region volume", max_candidates=2)
+    titles = [ax.get_title() for ax in drawn["axes"][1:]]
+    expected = [analysis.candidates[int(k)] for k in best[:2]]
+    assert len(titles) == 2
+    for title, candidate in zip(titles, expected):
+        assert f"edges {', '.join(map(str, candidate.edges))}:" in title
+        assert f"{candidate.region.volume:.4g}" in title
+    assert "best 2 by region volume" in drawn["figure"].get_suptitle()
+    plt.close(drawn["figure"])

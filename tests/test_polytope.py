@@ -171,3 +171,24 @@ def test_every_subset_of_a_simplex():
     vertices = compute_polytope_vertices(A, b)
     assert point_set(vertices) == point_set(np.vstack([np.zeros(3), np.eye(3)]))
     assert len(list(itertools.combinations(range(4), 3))) == len(vertices)
+
+
+def test_merging_near_points_matches_the_greedy_definition():
+    """The windowed merge keeps exactly what the definition keeps: in lexicographic order, each
+    point unless a kept point before it is within tol (infinity norm); checked by brute force."""
+    from graspregion.polytope import _unique_points
+
+    def brute_force(points, tol):
+        kept = []
+        for point in sorted(points.tolist()):
+            if not any(max(abs(a - b) for a, b in zip(point, other, strict=True)) <= tol for other in kept):
+                kept.append(point)
+        return np.array(kept).reshape(-1, points.shape[1])
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        count, dim = int(rng.integers(0, 50)), int(rng.integers(1, 5))
+        base = rng.integers(0, 4, size=(count, dim)).astype(float)
+        points = base + rng.normal(scale=rng.choice([0.0, 1e-10, 1e-3, 0.3]), size=base.shape)
+        tol = float(rng.choice([1e-9, 1e-3, 0.5]))
+        np.testing.assert_array_equal(_unique_points(points, tol), brute_force(points, tol))

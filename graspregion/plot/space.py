@@ -211,12 +211,15 @@ def plot_box(region: Region, box: Any, ax: Any = None) -> dict[str, Any]:
     return drawn
 
 
-def plot_analysis(analysis: Any, *, max_candidates: int = 12) -> dict[str, Any]:
+def plot_analysis(
+    analysis: Any, *, max_candidates: int = 12, order: Sequence[int] | None = None, ranking: str | None = None
+) -> dict[str, Any]:
     """A figure of the object and each candidate's region, in a grid.
 
     Regions are drawn in finger-position space for 2 and 3 fingers (:func:`plot_region`) and on
-    the object for more (:func:`plot_on_object`). At most ``max_candidates`` candidates are drawn,
-    in order.
+    the object for more (:func:`plot_on_object`). At most ``max_candidates`` candidates are drawn:
+    the first in candidate order, or those at the indices ``order`` (for instance the best, from
+    ``analysis.table(...)``), described in the title as ``ranking`` (such as ``"by volume"``).
 
     Returns
     -------
@@ -225,7 +228,10 @@ def plot_analysis(analysis: Any, *, max_candidates: int = 12) -> dict[str, Any]:
     """
     from .object import plot_on_object, plot_polygon
 
-    shown = analysis.candidates[:max_candidates]
+    if order is None:
+        shown = analysis.candidates[:max_candidates]
+    else:
+        shown = [analysis.candidates[int(k)] for k in list(order)[:max_candidates]]
     panels_count = 1 + len(shown)
     columns = min(3, panels_count)
     rows = -(-panels_count // columns)
@@ -244,7 +250,8 @@ def plot_analysis(analysis: Any, *, max_candidates: int = 12) -> dict[str, Any]:
                 panels.append(plot_on_object(candidate, ax))
         axes.append(ax)
     more = len(analysis.candidates) - len(shown)
-    suffix = f" (first {len(shown)} of {len(analysis.candidates)} candidates)" if more else ""
+    which = f"best {len(shown)} {ranking}" if ranking else f"first {len(shown)}"
+    suffix = f" ({which} of {len(analysis.candidates)} candidates)" if more else ""
     count = len(analysis.candidates)
     heading = f"{analysis.fingers} fingers, $\\mu$ = {analysis.mu:g}: {count} candidate{'s' if count != 1 else ''}"
     figure.suptitle(heading + suffix)
