@@ -78,6 +78,20 @@ def polygons(rng: np.random.Generator) -> list[tuple[str, np.ndarray]]:
     return shapes
 
 
+def random_star(n: int, seed: int = 0, radius: float = 5.0) -> gr.Polygon:
+    """A random star-shaped ``n``-gon, the same for the same ``n`` and ``seed``.
+
+    Vertex ``i`` is at angle ``(i + u_i) 2 pi / n`` with ``u_i ~ U(0.2, 0.8)`` (sorted angles, at
+    least ``0.4 * 2 pi / n`` apart, so no edge is vanishingly short) and radius
+    ``radius * U(0.45, 1)``, both from ``numpy.random.default_rng(seed)``. Star-shaped about the
+    origin, hence simple; nonconvex for almost every draw once ``n >= 4``.
+    """
+    rng = np.random.default_rng(seed)
+    angles = (np.arange(n) + rng.uniform(0.2, 0.8, n)) * 2 * np.pi / n
+    radii = radius * rng.uniform(0.45, 1.0, n)
+    return gr.Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
+
+
 def build(sets: tuple[str, ...] = SETS, per_set: int = 120, seed: int = 0) -> list[Problem]:
     """About ``per_set`` problems of each set, spread over the polygons, 2-4 fingers and mu."""
     rng = np.random.default_rng(seed)

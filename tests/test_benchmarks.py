@@ -1,5 +1,6 @@
 """CI runs a seconds-long benchmark: the harness works and the fast paths agree with the LP path."""
 
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -70,3 +71,49 @@ def test_the_scanning_benchmarks_nonconvex_heptagon_is_nonconvex():
     assert len(vertices) == 7
     assert area < hull - 1.0  # 34.741 against 37.074
     assert any(case.startswith("nonconvex heptagon") and shape is star for case, shape, *_ in CASES)
+
+
+def test_whole_object_benchmark_quick_run():
+    """The whole-object benchmark in quick mode: its numbers agree with independent computations.
+
+    Batched volumes against one region at a time and against exact rational arithmetic; the
+    command line's candidate count against C(8, 4); pycddlib + Qhull (when installed) against
+    graspregion's volumes and pieces; the case where cdd is wrong against exact rationals.
+    """
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.whole_object import markdown, measure
+
+    rows = measure(quick=True)
+    kinds = [row.kind for row in rows]
+    assert kinds.count("volumes") == 3
+    for row in rows:
+        values = row.values
+        if row.kind == "volumes":
+            assert values["sample"] == min(30, values["candidates"])
+            assert values["max_sample_difference"] <= 1e-10  # relative to the box volume
+            assert values["exact_checked"] >= 1
+            assert values["max_exact_difference"] <= 1e-10
+            assert values["batched_seconds"] > 0 and values["baseline_seconds"] > 0
+        elif row.kind.startswith("cli-") and values["available"]:
+            assert values["exit_code"] == 0, row.note
+            if row.kind == "cli-json":
+                assert values["candidate_count"] + values["rejected_count"] == math.comb(values["edges"], 4)
+                assert values["bytes"] <= 3_000_000
+            if row.kind == "cli-jsonl":
+                assert values["lines"] >= 1 and values["peak_rss_kib"] * 1024 <= 1 << 30
+        elif row.kind == "cdd-speed" and values["cdd"]:
+            assert values["volume_difference"] <= 1e-9
+            assert values["pieces_matched"] == values["pieces"] > 0
+            assert values["sampled_agree"] == values["sampled"] == 3
+        elif row.kind == "cdd-wrong":
+            box = values["box_volume"]
+            assert values["ours_set_volume"] == pytest.approx(values["exact_set_volume"], abs=1e-9 * box)
+            assert values["ours_region_volume"] == pytest.approx(values["exact_region_volume"], abs=1e-9 * box)
+            assert values["ours_vertices"] == values["exact_distinct_vertices"] == 7
+            if "cdd_gmp_set_volume" in values:  # cdd in exact arithmetic agrees with the rational oracle
+                assert values["cdd_gmp_set_volume"] == pytest.approx(values["exact_set_volume"], rel=1e-9)
+            assert row.met
+    assert {"cli-plan", "cli-json", "cli-jsonl", "cdd-speed", "cdd-wrong"} <= set(kinds)
+    text = markdown(rows, "python -m benchmarks whole-object --quick")
+    assert "Quick mode" in text and "Load average" in text
+    assert all(row.case in text for row in rows)
