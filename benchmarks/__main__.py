@@ -5,6 +5,9 @@ python -m benchmarks report [--csv results/solvers.csv] [--out results]
 python -m benchmarks targets [--out results/targets.md]
 python -m benchmarks scanning [--out results]
 python -m benchmarks beyond [--out results/beyond.md]   # force closure, boxes, placement
+python -m benchmarks whole-object [--out results/whole_object.md]   # issue 12: whole objects, CLI, pycddlib
+python -m benchmarks forces [--out results/forces.md]   # issue 13: minimum-norm forces against hand-written DAQP
+python -m benchmarks batch [--out results/batch.md]   # issue 14: datasets on Dask, 1 and 2 workers
 python -m benchmarks smoke        # seconds: the harness works and fast paths agree with LPs
 python -m benchmarks qp-default   # how the default QP backend was chosen
 """
@@ -47,6 +50,15 @@ def main(argv: list[str] | None = None) -> int:
     beyond = commands.add_parser("beyond", help="force closure, boxes and placement against sampling")
     beyond.add_argument("--out", type=Path, default=RESULTS / "beyond.md")
     beyond.add_argument("--quick", action="store_true")
+    whole = commands.add_parser("whole-object", help="whole-object volumes, the command line and pycddlib")
+    whole.add_argument("--out", type=Path, default=RESULTS / "whole_object.md")
+    whole.add_argument("--quick", action="store_true")
+    forces = commands.add_parser("forces", help="minimum-norm forces against the same QP written by hand")
+    forces.add_argument("--out", type=Path, default=RESULTS / "forces.md")
+    forces.add_argument("--quick", action="store_true")
+    batch = commands.add_parser("batch", help="datasets on Dask: speed-up from 1 to 2 workers, overhead, memory")
+    batch.add_argument("--out", type=Path, default=RESULTS / "batch.md")
+    batch.add_argument("--quick", action="store_true")
     commands.add_parser("smoke", help="a seconds-long check of the harness and the fast paths")
     commands.add_parser("qp-default", help="compare QP backends on the force QPs")
     args = parser.parse_args(argv)
@@ -64,10 +76,10 @@ def main(argv: list[str] | None = None) -> int:
             rows, args.out, command=args.quote or "python -m benchmarks run && python -m benchmarks report"
         )
         print(path.read_text())
-    elif args.command in ("targets", "beyond"):
+    elif args.command in ("targets", "beyond", "whole-object", "forces", "batch"):
         import importlib
 
-        module = importlib.import_module(f".{args.command}", __package__)
+        module = importlib.import_module(f".{args.command.replace('-', '_')}", __package__)
         text = module.markdown(module.measure(quick=args.quick), _command())
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
