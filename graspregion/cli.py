@@ -224,7 +224,9 @@ def _build_parser() -> argparse.ArgumentParser:
     check_cmd.add_argument(
         "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
     )
-    check_cmd.add_argument("--qp-solver", help="qpsolvers backend for the forces (default: graspregion's own exact method)")
+    check_cmd.add_argument(
+        "--qp-solver", help="qpsolvers backend for the forces (default: graspregion's own exact method)"
+    )
     check_cmd.add_argument("--lp-solver", help="cvxpy LP solver for the feasibility LP (default clarabel)")
     check_cmd.add_argument("--solver", help=argparse.SUPPRESS)
     check_cmd.add_argument("--plot", metavar="OUT", help="write a figure of the grasp (png, pdf, svg)")

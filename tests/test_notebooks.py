@@ -27,12 +27,13 @@ def run(path):
     )
 
 
-def test_there_are_four_notebooks():
+def test_there_are_five_notebooks():
     assert [p.name for p in NOTEBOOKS] == [
         "01_paper_walkthrough.ipynb",
         "02_solvers.ipynb",
         "03_minimum_norm_forces.ipynb",
         "04_beyond_equilibrium.ipynb",
+        "05_datasets.ipynb",
     ]
 
 
@@ -75,6 +76,14 @@ def test_notebook_runs(path, monkeypatch):
             assert claim in text
         grid, exact = (float(x) for x in text.split("grid best ")[1].split(":")[0].split(" <= exact "))
         assert exact - 0.5 < grid <= exact
+    elif path.stem.startswith("05"):
+        for claim in [
+            "batch == serial API to 1e-9: True",
+            "every object is ok: True",
+            "resumed: 2 of 3 partitions were done, 1 computed",
+            "same tables: True",
+        ]:
+            assert claim in text
     else:
         assert "closed form sqrt(2 (1 + lean^2)) matches to" in text
         mismatch = float(text.split("matches to")[1].split()[0])
