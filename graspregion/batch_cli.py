@@ -14,12 +14,12 @@ import argparse
 import contextlib
 import importlib
 import logging
-import math
 import os
 import sys
 from collections.abc import Iterator
 from typing import Any
 
+from ._arguments import finite_float, positive_int
 from ._progress import shows_progress
 from .batch import CANDIDATES, OBJECTS, PARTITION_COST, BatchProgress, analyze_dataset, dashboard_link
 from .exceptions import InvalidInput
@@ -29,26 +29,6 @@ from .placement import OBJECTIVES
 SOME_ERRORS = 3
 #: Exit code after Ctrl-C.
 INTERRUPTED = 130
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
 
 
 def add_batch_command(commands: Any) -> None:
@@ -67,7 +47,7 @@ def add_batch_command(commands: Any) -> None:
         "with an 'id' per line) or a GeoJSON FeatureCollection",
     )
     batch.add_argument("--fingers", type=int, required=True, help="number of fingers")
-    batch.add_argument("--mu", type=_finite, help="friction coefficient for every object (overrides theirs)")
+    batch.add_argument("--mu", type=finite_float, help="friction coefficient for every object (overrides theirs)")
     batch.add_argument(
         "--out", required=True, metavar="DIR", help="directory for objects.parquet and candidates.parquet"
     )
@@ -76,7 +56,9 @@ def add_batch_command(commands: Any) -> None:
         "--scheduler", metavar="ADDRESS", help="use the Dask cluster of this scheduler (tcp://host:port)"
     )
     engine.add_argument(
-        "--workers", type=_count, help="worker processes of the local cluster started otherwise (default: one per core)"
+        "--workers",
+        type=positive_int,
+        help="worker processes of the local cluster started otherwise (default: one per core)",
     )
     batch.add_argument("--closure", action="store_true", help="add each candidate's force-closure volume")
     batch.add_argument(
@@ -93,7 +75,7 @@ def add_batch_command(commands: Any) -> None:
     )
     batch.add_argument(
         "--partition-cost",
-        type=_count,
+        type=positive_int,
         default=PARTITION_COST,
         metavar="C",
         help=f"edge combinations per task (default {PARTITION_COST:,}: about a second of work; smaller: more, "

@@ -21,6 +21,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from . import __version__
+from ._arguments import finite_float, positive_int
 from ._progress import terminal_progress
 from ._table import format_matrix, format_table
 from .analysis import analyze
@@ -67,30 +68,10 @@ def _number_list(kind: type, what: str) -> Callable[[str], list[Any]]:
     return parse
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
-
-
-def _finite_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
-
-
 def _limit(text: str) -> int | None:
     if text.strip().lower() == "all":
         return None
-    return _positive_int(text)
+    return positive_int(text)
 
 
 def _gravity(text: str) -> float | list[float]:
@@ -120,7 +101,7 @@ def _build_parser() -> argparse.ArgumentParser:
     analyze_cmd = commands.add_parser("analyze", help="screen edge combinations and compute every candidate's region")
     analyze_cmd.add_argument("file", help='problem file: JSON {"vertices": [[x, y], ...], "mu": 0.5}')
     analyze_cmd.add_argument("--fingers", type=int, required=True, help="number of fingers")
-    analyze_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
+    analyze_cmd.add_argument("--mu", type=finite_float, help="friction coefficient (overrides the file's)")
     analyze_cmd.add_argument("--lp-solver", help="cvxpy LP solver for screening and regions (default: closed forms)")
     analyze_cmd.add_argument("--solver", help=argparse.SUPPRESS)
     analyze_cmd.add_argument(
@@ -162,7 +143,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     plan_cmd.add_argument("file", help="problem file")
     plan_cmd.add_argument("--fingers", type=int, required=True, help="number of fingers")
-    plan_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
+    plan_cmd.add_argument("--mu", type=finite_float, help="friction coefficient (overrides the file's)")
     plan_cmd.add_argument(
         "--objective",
         choices=["min-force", "epsilon-l1", "epsilon-linf"],
@@ -186,17 +167,17 @@ def _build_parser() -> argparse.ArgumentParser:
         help="the object's weight at its centroid: W (pointing down, -y) or gx,gy; added to --wrench",
     )
     plan_cmd.add_argument(
-        "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
+        "--min-normal", type=finite_float, default=1.0, help="least normal force per finger (default 1)"
     )
     plan_cmd.add_argument(
         "--closure", action="store_true", help="independent regions in force closure, not only equilibrium"
     )
     plan_cmd.add_argument(
-        "--top", type=_positive_int, default=10, help="print the best this many candidates (default 10)"
+        "--top", type=positive_int, default=10, help="print the best this many candidates (default 10)"
     )
     plan_cmd.add_argument(
         "--max-candidates",
-        type=_positive_int,
+        type=positive_int,
         help="rank by the objective only this many candidates, those of largest region volume (default: all)",
     )
     plan_cmd.add_argument("--json", metavar="PATH", help="write the plans as JSON to PATH, or - for stdout")
@@ -209,7 +190,7 @@ def _build_parser() -> argparse.ArgumentParser:
     check_cmd.add_argument("file", help="problem file")
     check_cmd.add_argument("--edges", type=_number_list(int, "--edges"), required=True, help="edges, e.g. 0,1,3")
     check_cmd.add_argument("--at", type=_number_list(float, "--at"), required=True, help="positions l, e.g. 2,6,1.3")
-    check_cmd.add_argument("--mu", type=_finite_float, help="friction coefficient (overrides the file's)")
+    check_cmd.add_argument("--mu", type=finite_float, help="friction coefficient (overrides the file's)")
     check_cmd.add_argument(
         "--wrench",
         type=_number_list(float, "--wrench"),
@@ -222,7 +203,7 @@ def _build_parser() -> argparse.ArgumentParser:
         help="the object's weight at its centroid: W (pointing down, -y) or gx,gy; added to --wrench",
     )
     check_cmd.add_argument(
-        "--min-normal", type=_finite_float, default=1.0, help="least normal force per finger (default 1)"
+        "--min-normal", type=finite_float, default=1.0, help="least normal force per finger (default 1)"
     )
     check_cmd.add_argument(
         "--qp-solver", help="qpsolvers backend for the forces (default: graspregion's own exact method)"
@@ -313,7 +294,7 @@ def _analyze(args: argparse.Namespace) -> int:
     )
     print(
         f"{len(analysis.candidates):,} of {total:,} edge combinations pass force screening; "
-        f"{nonempty:,} have a region of positive volume"
+        f"{nonempty:,} {'has' if nonempty == 1 else 'have'} a region of positive volume"
     )
     rows = []
     for k in range(listed.rows):

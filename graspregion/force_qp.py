@@ -457,25 +457,16 @@ class ForceSolver:
         self, polygon: Any, edges: Sequence[int], mu: float, *, min_normal: float = 1.0, fallback: bool = True
     ) -> None:
         _validate.check_polygon(polygon)
-        contacts = polygon.contacts(edges, mu)
-        normal = _validate.check_nonnegative("min_normal", min_normal)
-        self._setup(
-            contacts.normals,
-            contacts.tangents,
-            contacts.starts,
-            contacts.reference_point,
-            contacts.size,
-            contacts.mu,
-            normal,
-            lengths=contacts.lengths,
-            fallback=fallback,
-        )
-        self.edges = contacts.edges
+        self._from_contacts(polygon.contacts(edges, mu), min_normal, fallback)
 
     @classmethod
     def from_contacts(cls, contacts: Any, *, min_normal: float = 1.0, fallback: bool = True) -> ForceSolver:
         """A solver for a contact model (:class:`graspregion.contact.PlanarContacts`)."""
         self = cls.__new__(cls)
+        self._from_contacts(contacts, min_normal, fallback)
+        return self
+
+    def _from_contacts(self, contacts: Any, min_normal: float, fallback: bool) -> None:
         self._setup(
             contacts.normals,
             contacts.tangents,
@@ -488,7 +479,6 @@ class ForceSolver:
             fallback=fallback,
         )
         self.edges = contacts.edges
-        return self
 
     def _setup(
         self,

@@ -99,6 +99,16 @@ def _reject_constant(token: str) -> None:
     raise InvalidInput(f"{token} is not allowed: numbers must be finite")
 
 
+def _stat(path: str | os.PathLike[str]) -> os.stat_result:
+    """The path's status, without opening it; a missing or unreachable path is bad input."""
+    try:
+        return os.stat(path)
+    except FileNotFoundError:
+        raise InvalidInput(f"{path}: no such file or directory") from None
+    except OSError as exn:
+        raise InvalidInput(f"cannot read {path}: {exn.strerror or exn}") from None
+
+
 def read_text(path: str | os.PathLike[str], *, what: str = "problem file") -> str:
     """The text of a regular UTF-8 file of at most :data:`MAX_FILE_BYTES`, read without blocking.
 
@@ -109,12 +119,7 @@ def read_text(path: str | os.PathLike[str], *, what: str = "problem file") -> st
         before it is opened, since reading one may never end), is too large, or is not UTF-8.
     """
     where = str(path)
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise InvalidInput(f"{where}: no such file") from None
-    except OSError as exn:
-        raise InvalidInput(f"cannot read {where}: {exn.strerror or exn}") from None
+    info = _stat(path)
     if stat.S_ISDIR(info.st_mode):
         raise InvalidInput(f"{where} is a directory, not a {what}")
     if not stat.S_ISREG(info.st_mode):
@@ -540,13 +545,7 @@ def read_dataset(path: str | os.PathLike[str]) -> list[DatasetEntry]:
         UTF-8 file, a FeatureCollection that is not valid JSON or is larger than
         :data:`MAX_FILE_BYTES` (a JSON Lines file is read line by line, each line at most that).
     """
-    where = str(path)
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise InvalidInput(f"{where}: no such file or directory") from None
-    except OSError as exn:
-        raise InvalidInput(f"cannot read {where}: {exn.strerror or exn}") from None
+    info = _stat(path)
     if stat.S_ISDIR(info.st_mode):
         return _read_directory(Path(path))
     if Path(path).suffix.lower() in JSON_LINES_SUFFIXES:
