@@ -32,7 +32,7 @@ from .independent import IndependentBox, largest_box
 from .polygon import Polygon
 from .region import Region
 from .screening import EdgeCombinations, resolve_screening, screen
-from .tolerances import RANK_RTOL
+from .tolerances import EPSILON_TABLE_RTOL, RANK_RTOL
 from .volume import region_volumes, representable_box_volume
 
 __all__ = [
@@ -306,7 +306,6 @@ SORT_KEYS = {
 DEFAULT_COLUMNS = ("edges", "J", "volume", "box_volume", "fill")
 COLUMNS = ("index", *DEFAULT_COLUMNS, "force_closure_volume", "epsilon", "placement", "value")
 #: Relative tolerance of the ``epsilon`` column's certified search (:func:`optimal_placement`).
-EPSILON_TABLE_RTOL = 1e-2
 #: Candidates per block of the batched computations (bounds memory whatever their number).
 _BLOCK = 8192
 
@@ -507,7 +506,7 @@ class Analysis:
               ``"fill"`` (the default set; batched, exact);
             - ``"force_closure_volume"`` (batched, exact);
             - ``"epsilon"``: the best Ferrari-Canny epsilon (L1) over the candidate's placements,
-              certified to within :data:`EPSILON_TABLE_RTOL` (relative) by
+              certified to within :data:`~graspregion.tolerances.EPSILON_TABLE_RTOL` (relative) by
               :func:`graspregion.optimal_placement`; 0 where no placement is in force closure.
               One search per candidate with force closure (about 0.1-0.5 s each): use
               ``nonempty`` and ``limit`` with another ``sort`` to keep it to a few;

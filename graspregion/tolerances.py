@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "EPSILON_TABLE_RTOL",
     "FARKAS_RECESSION_RTOL",
     "ACTIVE_SET_SINGULAR_RTOL",
     "ACTIVE_SET_DEPENDENT_RTOL",
@@ -67,6 +68,7 @@ FORCE_RTOL = 1e-6
 MU_MAX = 1e6
 FLAT_RTOL = 1e-4
 DISPLAY_RTOL = 1e-5
+EPSILON_TABLE_RTOL = 1e-2
 
 IMPLIED_RTOL = 1e-12
 HEIGHT_RTOL = 1e-6
@@ -189,6 +191,13 @@ TOLERANCES: tuple[Tolerance, ...] = (
         _SIZE,
         "the command line rounds printed box corners to this, so that a corner 2e-8 from an edge's end "
         "prints as the end",
+    ),
+    Tolerance(
+        "EPSILON_TABLE_RTOL",
+        EPSILON_TABLE_RTOL,
+        "the best epsilon",
+        "the epsilon column of Analysis.table (and analyze --sort epsilon) is certified to within this, "
+        "relative: one coarse branch-and-bound search per candidate in force closure",
     ),
     Tolerance(
         "IMPLIED_RTOL",
