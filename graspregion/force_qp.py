@@ -74,8 +74,13 @@ wrench and the minimum normal force); the answer is accepted only when all are
 ``rho_i = a_i . y + mu |b_i . y| <= 0`` (so ``sup_{x_i in K_i} y . A_i x_i = m rho_i`` is finite)
 and ``gap = y . b - m sum_i rho_i > 0``: then ``y . (b - A x) >= gap`` for every ``x`` in the
 cones, so every force system misses equilibrium by at least ``gap / |y|_1`` (scaled). It is
-checked independently of how it was found, and accepted when ``gap / |y|_1 > FORCE_RTOL`` and
-``max rho_i <= 1e-12 |y|_1``; this is the dual of the package's feasibility LP.
+checked independently of how it was found, and accepted when ``gap / |y|_1 > FORCE_RTOL``, or
+exceeds ``FORCE_RTOL`` of the minimum normal force's part ``-m sum_i rho_i`` (:func:`decisive_gap`),
+and ``max rho_i <= 1e-12 |y|_1``; this is the dual of the package's feasibility LP. A backend's
+answer must also press with ``min_normal``: a normal force short of it by rounding
+(``NORMAL_SNAP_RTOL``) is raised to it, a larger shortfall refuses the answer
+(:func:`raised_to_min_normal`); a minimum normal force a million times below the load would
+otherwise hide within ``FORCE_RTOL`` of the load.
 Anything else (an ill-conditioned active set, a certificate too weak to decide, the iteration
 limit) goes to the fallback: graspregion's QP chain (:func:`graspregion.solvers.with_fallbacks`) for
 the QP and its LP chain for the Farkas vector, whose
@@ -106,10 +111,12 @@ from .tolerances import (
     ACTIVE_SET_ADD_RTOL,
     ACTIVE_SET_DEPENDENT_RTOL,
     ACTIVE_SET_SINGULAR_RTOL,
+    FARKAS_GAP_FLOOR,
     FARKAS_RECESSION_RTOL,
     FORCE_RTOL,
     LENGTH_RTOL,
     MU_MAX,
+    NORMAL_SNAP_RTOL,
 )
 
 #: Iterations after which the active-set method gives up (and falls back); it has never taken
@@ -635,7 +642,7 @@ class ForceSolver:
                 res = cert[2]
                 # the warm active set must be optimal exactly as the iteration would find it
                 if res[2] <= ACTIVE_SET_ADD_RTOL and res[3] <= ACTIVE_SET_ADD_RTOL and max(res) <= FORCE_RTOL:
-                    return self._held(M, rows, cert, "warm-start", 0)
+                    return self._held(M, m, rows, cert, "warm-start", 0)
         state = _gi_scalar(rows, b, m, tab, warm)
         status, iterations = state[0], state[1]
         if status == 1:
@@ -645,7 +652,7 @@ class ForceSolver:
                 if local is not None:
                     local.codes = codes
                 return self._held(
-                    M, rows, cert, "warm-start" if iterations == 0 and warm is not None else "active-set", iterations
+                    M, m, rows, cert, "warm-start" if iterations == 0 and warm is not None else "active-set", iterations
                 )
         elif status == 2:
             if local is not None:
@@ -658,14 +665,26 @@ class ForceSolver:
         return self._fallback_one(values, w, M, b, m, iterations)
 
     def _held(
-        self, M: float, rows: Sequence[_Row], cert: tuple[list[float], list[float], _Residuals], method: str, its: int
+        self,
+        M: float,
+        m: float,
+        rows: Sequence[_Row],
+        cert: tuple[list[float], list[float], _Residuals],
+        method: str,
+        its: int,
     ) -> ForceSolution:
-        """The held answer in the world frame, from a certified face solution in scaled units."""
+        """The held answer in the world frame, from a certified face solution in scaled units.
+
+        A normal force left below ``m`` by rounding (the active set adds a constraint violated by
+        more than ``ACTIVE_SET_ADD_RTOL``) is raised to ``m``: in units of a load far above
+        ``min_normal``, that shortfall could be most of ``min_normal``.
+        """
         xN, xT, residuals = cert
         flat: list[float] = []
         total = 0.0
         peak = 0.0
-        for (nx, ny, tx, ty, _, _), N, T in zip(rows, xN, xT, strict=True):
+        for (nx, ny, tx, ty, _, _), N_found, T in zip(rows, xN, xT, strict=True):
+            N = N_found if N_found >= m else m
             fx = M * (N * nx + T * tx)
             fy = M * (N * ny + T * ty)
             flat.append(fx)
@@ -783,6 +802,7 @@ class ForceSolver:
         iterations[:] = its
         ok = code == 1
         if ok.any():
+            xN = np.maximum(xN, m)  # rounding's shortfalls, as in _held
             f = M * (xN[:, ok, None] * self.normals[:, None, :] + xT[:, ok, None] * self.tangents[:, None, :])
             forces[ok] = f.transpose(1, 0, 2)
             norm2[ok] = M * M * (xN[:, ok] ** 2 + xT[:, ok] ** 2).sum(axis=0)
@@ -893,6 +913,12 @@ def _fallback_solve(
             raise SolverError(
                 name, f"uncertified (residuals {checked.primal:.2g}, {checked.dual:.2g}, {checked.gap:.2g})"
             )
+        raised = raised_to_min_normal(x[0::2], m, scale)
+        if raised is None:
+            raise SolverError(
+                name, f"uncertified (a normal force {float(x[0::2].min()):.6g} below {m:.6g}, in load units)"
+            )
+        x[0::2] = raised
         xN, xT = x[0::2], x[1::2]
         forces = np.array(
             [[M * (xN[i] * f[0] + xT[i] * f[2]), M * (xN[i] * f[1] + xT[i] * f[3])] for i, f in enumerate(rows)]
@@ -982,6 +1008,20 @@ def _fallback_solve(
     return ForceSolution(
         out.held, out.forces, out.norm2, out.residuals, out.status, "fallback:none", True, iterations, None, out.reason
     )
+
+
+def raised_to_min_normal(normals: ArrayLike, min_normal: float, scale: float) -> NDArray[np.float64] | None:
+    """Normal forces raised to ``min_normal`` where rounding left them short; None when a shortfall is more.
+
+    A shortfall up to ``NORMAL_SNAP_RTOL * scale`` (``scale``: the largest of the forces, the load
+    and ``min_normal``) is rounding, and raising the force by it moves equilibrium by as little.
+    A larger one means the answer does not press with ``min_normal``, which ``FORCE_RTOL`` of a
+    load a million times larger would not show.
+    """
+    values = np.asarray(normals, dtype=float)
+    if np.any(min_normal - values > NORMAL_SNAP_RTOL * scale):
+        return None
+    return np.maximum(values, min_normal)
 
 
 def _refusal(n: int, reason: str, status: str = STATUS_REFUSED) -> ForceSolution:
@@ -1451,12 +1491,28 @@ def farkas_check(rows: Sequence[_Row], b: _Triple, m: float, mu: float, y: _Trip
     return gap, worst
 
 
+def decisive_gap(gap: Any, pressing: Any) -> Any:
+    """Whether a Farkas gap proves "not held" (elementwise for arrays).
+
+    ``gap = y . b - m sum_i rho_i`` (scaled, ``|y|_1 = 1``) bounds how far every force system with
+    normal forces ``>= m`` misses equilibrium; ``pressing = -m sum_i rho_i >= 0`` is the part the
+    minimum normal force contributes. Decisive when the miss exceeds ``FORCE_RTOL`` of the load, or
+    when ``m`` would have to be relaxed by more than ``FORCE_RTOL`` of itself for a force system to
+    balance (``gap > FORCE_RTOL * pressing``), above rounding (``FARKAS_GAP_FLOOR``): a minimum
+    normal force far below the load then still decides, as in :func:`raised_to_min_normal`.
+    """
+    return (gap > FORCE_RTOL) | ((gap > FARKAS_GAP_FLOOR) & (gap > FORCE_RTOL * pressing))
+
+
 def _certify_infeasible(
     n: int, rows: Sequence[_Row], b: _Triple, m: float, mu: float, y: _Triple, iterations: int
 ) -> ForceSolution | None:
     """A not-held answer when ``y`` is a Farkas certificate (checked here), else None."""
     gap, recession = farkas_check(rows, b, m, mu, y)
-    if gap > FORCE_RTOL and recession <= FARKAS_RECESSION_RTOL:
+    y0, y1, y2 = y
+    norm = abs(y0) + abs(y1) + abs(y2)
+    load_part = (b[0] * y0 + b[1] * y1 + b[2] * y2) / norm if norm > 0 else 0.0
+    if decisive_gap(gap, gap - load_part) and recession <= FARKAS_RECESSION_RTOL:
         norm = abs(y[0]) + abs(y[1]) + abs(y[2])
         return ForceSolution(
             False,
@@ -1871,7 +1927,8 @@ def _solve_arrays(solver: ForceSolver, alpha: _F64, b: _Triple, m: float, tab: _
         txc, tyc, qc = solver.tangents[:, 0][:, None], solver.tangents[:, 1][:, None], solver._q[:, None]
         rho = nxc * y[0] + nyc * y[1] + a * y[2] + solver.mu * abs(txc * y[0] + tyc * y[1] + qc * y[2])
         gap = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] - m * rho.sum(axis=0)
-        good = (gap > FORCE_RTOL) & (rho.max(axis=0) <= FARKAS_RECESSION_RTOL) & np.isfinite(norm)
+        pressing = -m * rho.sum(axis=0)
+        good = decisive_gap(gap, pressing) & (rho.max(axis=0) <= FARKAS_RECESSION_RTOL) & np.isfinite(norm)
         gap_all[inf] = gap
         y_all[:, inf] = y
         status[inf[~good]] = 3

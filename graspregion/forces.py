@@ -24,7 +24,15 @@ from ._deprecation import renamed_keywords
 from .cone import span_vectors
 from .contact import PlanarContacts
 from .exceptions import InvalidInput, NotGraspable, RequestTooLarge, SolverError
-from .force_qp import STATUS_INFEASIBLE, STATUS_REFUSED, ForceBatch, ForceSolution, ForceSolver, solve_forces
+from .force_qp import (
+    STATUS_INFEASIBLE,
+    STATUS_REFUSED,
+    ForceBatch,
+    ForceSolution,
+    ForceSolver,
+    raised_to_min_normal,
+    solve_forces,
+)
 from .hyperplanes import boundary_hyperplanes
 from .polygon import Polygon
 from .solvers import feasibility_violation, resolve_lp_solver, resolve_qp_solver, solve_least_norm
@@ -232,7 +240,15 @@ def _min_norm_by_backend(
         label="minimum-norm force QP",
         infeasible=lambda: NotGraspable(_not_held(contacts, placement, load, normal)),
     )
-    return forces.reshape(contacts.fingers, 2)
+    forces = forces.reshape(contacts.fingers, 2)
+    normals = np.sum(forces * contacts.normals, axis=1)
+    scale = max(_magnitude(contacts, load, normal), float(np.abs(forces).max()))
+    raised = raised_to_min_normal(normals, normal, scale)
+    if raised is None:
+        raise SolverError(
+            qp_solver, "uncertified", f"a normal force {normals.min():.6g} is below min_normal {normal:g}"
+        )
+    return forces + (raised - normals)[:, None] * contacts.normals
 
 
 def _not_held(contacts: PlanarContacts, placement: ArrayLike, load: NDArray[np.float64], normal: float) -> str:

@@ -157,9 +157,10 @@ def optimal_placement(
     normal = _validate.check_nonnegative("min_normal", min_normal)
     resolve_qp_solver(qp_solver)
     resolve_lp_solver(lp_solver)
+    # Checked whatever the objective: a bad setting is a mistake even where it is not used.
+    search = _check_search(tolerance, max_evaluations, torque_scale)
     if objective == "min-force":
         return _least_force(candidate, load, normal, qp_solver, lp_solver)
-    search = _check_search(tolerance, max_evaluations, torque_scale)
     return _best_epsilon(candidate, objective, load, normal, *search, qp_solver)
 
 
@@ -280,7 +281,7 @@ def optimal_placements(
     normal = _validate.check_nonnegative("min_normal", min_normal)
     resolve_qp_solver(qp_solver)
     resolve_lp_solver(lp_solver)
-    search = _check_search(tolerance, max_evaluations, torque_scale) if objective != "min-force" else None
+    search = _check_search(tolerance, max_evaluations, torque_scale)
     count = len(rows)
     fingers = {c.fingers for c in rows}
     if len(fingers) > 1:
@@ -323,7 +324,6 @@ def optimal_placements(
             if objective == "min-force":
                 result = _least_force(rows[k], loads[k], normal, qp_solver, lp_solver)
             else:
-                assert search is not None
                 result = _best_epsilon(rows[k], objective, loads[k], normal, *search, qp_solver)
         except NotGraspable:
             result = None

@@ -353,6 +353,7 @@ class Polygon:
 
 # --------------------------------------------------------------------------------- validation
 def _as_vertex_array(vertices: ArrayLike) -> NDArray[np.float64]:
+    _refuse_text(vertices)
     try:
         points = np.array(vertices, dtype=float)
     except OverflowError:
@@ -369,6 +370,26 @@ def _as_vertex_array(vertices: ArrayLike) -> NDArray[np.float64]:
     if len(points) < 3:
         raise InvalidPolygon(f"a polygon needs at least 3 vertices, got {len(points)}")
     return points
+
+
+def _refuse_text(vertices: ArrayLike) -> None:
+    """Refuse strings and booleans as coordinates, which numpy would convert (``"1"``, ``True``).
+
+    The problem files and :meth:`Analysis.candidate` refuse them too.
+    """
+    if isinstance(vertices, np.ndarray) and vertices.dtype.kind != "O":
+        if vertices.dtype.kind in "USb" and vertices.size:
+            raise InvalidPolygon(f"vertex coordinates must be numbers, got an array of {vertices.dtype}")
+        return
+    try:
+        raw = np.array(vertices, dtype=object)  # keeps each coordinate's own type
+    except (TypeError, ValueError):
+        return  # ragged or odd input: the float conversion says what is wrong
+    bad = next((v for v in raw.ravel() if isinstance(v, str | bytes | bool | np.bool_ | np.str_)), None)
+    if bad is not None:
+        raise InvalidPolygon(
+            f"vertex coordinates must be numbers, got {str(bad) if isinstance(bad, np.str_) else bad!r}"
+        )
 
 
 #: The documented range of object sizes (Polygon.size): beyond it, torques and squared lengths

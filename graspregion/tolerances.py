@@ -18,6 +18,7 @@ from dataclasses import dataclass
 __all__ = [
     "EPSILON_TABLE_RTOL",
     "FARKAS_RECESSION_RTOL",
+    "FARKAS_GAP_FLOOR",
     "ACTIVE_SET_SINGULAR_RTOL",
     "ACTIVE_SET_DEPENDENT_RTOL",
     "ACTIVE_SET_ADD_RTOL",
@@ -34,6 +35,7 @@ __all__ = [
     "EDGE_RTOL",
     "FLAT_RTOL",
     "FORCE_RTOL",
+    "NORMAL_SNAP_RTOL",
     "GENERATOR_ATOL",
     "IMPLICIT_RTOL",
     "KKT_RTOL",
@@ -65,6 +67,7 @@ DIRECTION_TOL = 1e-9
 SCREEN_TOL = 1e-7
 LP_RTOL = 1e-7
 FORCE_RTOL = 1e-6
+NORMAL_SNAP_RTOL = 1e-12
 MU_MAX = 1e6
 FLAT_RTOL = 1e-4
 DISPLAY_RTOL = 1e-5
@@ -83,6 +86,7 @@ ACTIVE_SET_ADD_RTOL = 1e-13
 ACTIVE_SET_DEPENDENT_RTOL = 1e-14
 ACTIVE_SET_SINGULAR_RTOL = 1e-14
 FARKAS_RECESSION_RTOL = 1e-12
+FARKAS_GAP_FLOOR = 1e-12
 
 SAME_DIRECTION_ATOL = 1e-12
 SINGULAR_RTOL = 1e-10
@@ -170,6 +174,14 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "largest force, wrench or min_normal",
         "force residuals (equilibrium, friction, minimum normal force) and KKT residuals of the force QP "
         "must be below this",
+    ),
+    Tolerance(
+        "NORMAL_SNAP_RTOL",
+        NORMAL_SNAP_RTOL,
+        "largest force, wrench or min_normal",
+        "a backend's normal force short of min_normal by at most this (rounding) is raised to min_normal; "
+        "by more, the answer is not accepted: checked on its own, because a min_normal far below the load "
+        "would hide within FORCE_RTOL of the load",
     ),
     Tolerance(
         "MU_MAX",
@@ -276,7 +288,13 @@ TOLERANCES: tuple[Tolerance, ...] = (
         FARKAS_RECESSION_RTOL,
         "|y|_1",
         "a Farkas vector y proves that no forces hold the object when each finger's term is at most this and "
-        "the gap exceeds FORCE_RTOL",
+        "the gap exceeds FORCE_RTOL (of the load, or of the minimum normal force's part of it)",
+    ),
+    Tolerance(
+        "FARKAS_GAP_FLOOR",
+        FARKAS_GAP_FLOOR,
+        "|y|_1 (load units)",
+        "a Farkas gap decided relative to the minimum normal force's part must also exceed this, above rounding",
     ),
     Tolerance(
         "SAME_DIRECTION_ATOL",

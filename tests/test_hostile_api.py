@@ -503,8 +503,6 @@ CASES = [
         "no finger forces",
         setup="W, MIN_NORMAL, LA = (0.0, -1e6, 0.0), 1.0, (0.0, 0.0, 0.0)",
         check=FORCES_CHECK.replace("mu = (0, 1, 3), np.array(LA), 0.5", "mu = (0, 1, 3), np.array(LA), 1e-7"),
-        xfail="issue 11: forces returned with normal 0.133 on edge 0, below min_normal = 1 (solved by daqp after "
-        "clarabel, highs and piqp failed; neither certified nor refused)",
     ),
     Case(
         "placement-tiny-mu-large-load",
@@ -514,7 +512,6 @@ CASES = [
         setup="W, MIN_NORMAL = (0.0, -1e6, 0.0), 1.0",
         check="LA = tuple(result.placement)\nresult = result.forces\n"
         + FORCES_CHECK.replace("mu = (0, 1, 3), np.array(LA), 0.5", "mu = (0, 1, 3), np.array(LA), 1e-7"),
-        xfail="issue 11: optimal placement (0, 0, 0) with forces whose normal on edge 0 is 0.133 < min_normal = 1",
     ),
     Case(
         "quality-min-force-wrench-1e300",
@@ -630,8 +627,6 @@ CASES = [
         "InvalidInput",
         "torque_scale",
         setup=PAPER3,
-        xfail="issue 11: optimal_placement(torque_scale=0) with the default objective 'min-force' is accepted "
-        "silently (torque_scale is validated only for the epsilon objectives)",
     ),
     Case(
         "quality-torque-scale-0",
@@ -673,8 +668,6 @@ CASES = [
         "InvalidInput",
         "max_evaluations",
         setup=PAPER3,
-        xfail="issue 11: optimal_placement(max_evaluations=1e12) with the default objective 'min-force' is "
-        "accepted silently (max_evaluations is validated only for the epsilon objectives)",
     ),
     Case(
         "placement-epsilon-largest-budget",
@@ -764,10 +757,8 @@ CASES = [
     Case(
         "polygon-strings",
         "gr.Polygon([[0, 0], ['1', 0], [0, 1]])",
-        "InvalidInput",
-        "",
-        xfail="issue 11: Polygon accepts numeric strings as coordinates ('1' becomes 1.0), where the JSON reader "
-        "and Analysis.candidate refuse strings",
+        "InvalidPolygon",
+        "must be numbers, got '1'",
     ),
     Case("polygon-not-pairs", "gr.Polygon([[0, 0, 0], [1, 0, 0], [0, 1, 0]])", "InvalidPolygon", ""),
     Case("polygon-zero-area", "gr.Polygon([[0, 0], [1, 0], [2, 0]])", "InvalidPolygon", ""),
@@ -1127,11 +1118,6 @@ def test_forces_at_any_magnitude_are_right_or_refused(scale, wrench, min_normal,
         assert np.isclose(quality[0] / largest, np.linalg.norm(forces / largest), rtol=1e-6), (quality, forces)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 11: at mu = 1e-7, wrench (0, -1e6, 0), min_normal 1 the placement (0, 0, 0) comes with forces "
-    "whose first normal is 0.133 < min_normal (daqp fallback); see the rows forces-tiny-mu-large-load-at-vertices",
-)
 @pytest.mark.filterwarnings("ignore::graspregion.SolverFallbackWarning", "ignore::UserWarning")
 @given(scale=SCALES, wrench=WRENCHES, min_normal=_log_uniform(), mu=_log_uniform(-300, 7))
 def test_optimal_placement_at_any_magnitude_is_right_or_refused(scale, wrench, min_normal, mu):

@@ -78,7 +78,7 @@ def test_thin_sliver_is_accepted():
         ([(0, 0, 0), (1, 0, 0), (0, 1, 0)], "shape (d, 2)"),
         ([(0, 0), (1, float("nan")), (0, 1)], "vertex 1 is not a finite number"),
         ([(0, 0), (1, float("inf")), (0, 1)], "vertex 1 is not a finite number"),
-        ([(0, 0), ("a", 0), (0, 1)], "array of numbers"),
+        ([(0, 0), ("a", 0), (0, 1)], "must be numbers, got 'a'"),
         ([(0, 0), (1, 0), (1, 0), (0, 1)], "edge 1 has zero length"),
         ([(0, 0), (1, 1), (2, 2)], "zero area"),
         ([(0, 0), (1, 0), (2, 0), (3, 0)], "zero area"),
