@@ -15,6 +15,7 @@ import sys
 import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
+from decimal import Decimal
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -628,21 +629,34 @@ def _print_forces(polygon: Polygon, edges: tuple[int, ...], forces: Any, min_nor
     n = len(edges)
     normals = polygon.inward_normals[list(edges)]
     tangents = polygon.edge_directions[list(edges)]
+    # In units of the largest component, so that 1e300 forces print their magnitudes, not inf.
+    peak = float(np.max(np.abs(forces))) or 1.0
+    unit = forces / peak
+    magnitudes = peak * np.linalg.norm(unit, axis=1)
+    normal = peak * np.sum(unit * normals, axis=1)
+    tangential = peak * np.sum(unit * tangents, axis=1)
+    if not (np.isfinite(magnitudes).all() and np.isfinite(normal).all() and np.isfinite(tangential).all()):
+        raise InvalidInput(
+            f"the forces for min-normal {min_normal:g} and wrench ({wrench}) are too large for a float: "
+            "use smaller units"
+        )
     rows = [
         (
             i,
             edges[i],
             float(forces[i, 0]),
             float(forces[i, 1]),
-            float(np.linalg.norm(forces[i])),
-            float(forces[i] @ normals[i]),
-            float(forces[i] @ tangents[i]),
+            float(magnitudes[i]),
+            float(normal[i]),
+            float(tangential[i]),
         )
         for i in range(n)
     ]
     print(f"minimum-norm forces (normal force >= {min_normal:g}, wrench ({wrench})):")
     print(format_table(["finger", "edge", "fx", "fy", "|f|", "normal", "tangential"], rows))
-    print(f"  sum of |f|^2 = {float(np.sum(forces**2)):.6g}")
+    # Decimal: the sum of squares of 1e300 forces is beyond a float, yet it has a value to print.
+    total = Decimal(peak) ** 2 * Decimal(float(np.sum(unit * unit)))
+    print(f"  sum of |f|^2 = {float(total) if total < Decimal(sys.float_info.max) else total:.6g}")
 
 
 def _demo(args: argparse.Namespace) -> int:

@@ -174,7 +174,8 @@ class PlanarContacts:
     def torque_about_reference(self, wrench: NDArray[np.float64]) -> float:
         """An external wrench's torque about ``c``, from ``(w_x, w_y, w_tau)`` with ``w_tau`` about the origin."""
         c = self.reference_point
-        return float(wrench[2] - (c[0] * wrench[1] - c[1] * wrench[0]))
+        with np.errstate(over="ignore", invalid="ignore"):  # inf or NaN: callers refuse the load
+            return float(wrench[2] - (c[0] * wrench[1] - c[1] * wrench[0]))
 
     def cone_constraints(
         self, min_normal: float

@@ -28,6 +28,7 @@
 from __future__ import annotations
 
 import heapq
+import math
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -475,10 +476,13 @@ def _certified_block(
             return None
     contacts = candidate.contacts
     placement = _placement_of(contacts, problem, scaled)
-    forces = scaled.reshape(-1, 2) * problem.unit
+    with np.errstate(over="ignore"):  # forces beyond a float: not certified here, refused by the single path
+        forces = scaled.reshape(-1, 2) * problem.unit
+    if not np.isfinite(forces).all():
+        return None
     balance_A, balance_b = contacts.balance_rows(placement, load)
     scale = max(float(np.abs(forces).max(initial=0.0)), float(np.abs(balance_b).max()), min_normal)
-    if not np.isfinite(forces).all() or np.max(np.abs(balance_A @ forces.ravel() - balance_b)) > FORCE_RTOL * scale:
+    if np.max(np.abs(balance_A @ forces.ravel() - balance_b)) > FORCE_RTOL * scale:
         return None
     return _min_force_result(placement, forces)
 
@@ -507,9 +511,15 @@ def _placement_qp(contacts: PlanarContacts, wrench: NDArray[np.float64], min_nor
     # T(F) with T(F) = -s (base . F + tau_c); feasible l exist iff 0 <= T <= sum L_i N_i.
     # The QP is solved in units of the load (the largest of min_normal, |w_x|, |w_y| and |tau| / s),
     # so that its data are of order 1 whatever the magnitudes.
-    unit = max(min_normal, float(np.abs(wrench[:2]).max()), abs(contacts.torque_about_reference(wrench)) / size)
+    torque = contacts.torque_about_reference(wrench)
+    unit = max(min_normal, float(np.abs(wrench[:2]).max()), abs(torque) / size)
+    if not (unit < math.inf and abs(torque) < math.inf):  # NaN too
+        raise InvalidInput(
+            f"the wrench {wrench.tolist()} with min_normal {min_normal:g} overflows double precision (its torque "
+            "about the object, or the forces it needs): use smaller units"
+        )
     unit = unit if unit > 0 else 1.0
-    T_row, T_const = -sign * contacts.base_torque_row, -sign * contacts.torque_about_reference(wrench) / unit
+    T_row, T_const = -sign * contacts.base_torque_row, -sign * torque / unit
     G_cone, h_cone, A_cone, b_cone = contacts.cone_constraints(min_normal / unit)
     G = np.vstack([G_cone, -T_row / size, (T_row - contacts.lengths @ contacts.normal_rows) / size])
     h = np.concatenate([h_cone, [T_const / size, -T_const / size]])

@@ -269,7 +269,6 @@ MAGNITUDES = [
         _paper(*AT_LA, "--wrench", "1e300,0,0", command="check"),
         "ok",
         check=_finite_forces_printed,
-        xfail="issue 11: forces of 1e300 print |f| = inf and 'sum of |f|^2 = inf', with numpy overflow warnings",
     ),
     Row(
         "check-wrench-1e308-everywhere",
@@ -282,7 +281,6 @@ MAGNITUDES = [
         _paper(*AT_LA, "--min-normal", "1e308", command="check"),
         "refuse-or-answer",
         ("1e+308",),
-        xfail="issue 11: answered with |f| printed as inf and numpy overflow warnings, neither refused nor right",
     ),
     Row("plan-wrench-1e300", _paper("--fingers", "3", "--wrench", "1e300,0,0", command="plan"), "ok", bound=10.0),
     Row(
@@ -291,7 +289,6 @@ MAGNITUDES = [
         "refuse-or-answer",
         ("overflow",),
         bound=10.0,
-        xfail="issue 11: 'internal failure: ValueError: Parameter value must be real.' (cvxpy), exit 1",
     ),
     Row(
         "plan-min-normal-1e308",
@@ -299,7 +296,6 @@ MAGNITUDES = [
         "refuse-or-answer",
         ("overflow",),
         bound=10.0,
-        xfail="issue 11: the refusal is preceded by numpy's 'warning: overflow encountered in multiply'",
     ),
     # "Wrong volumes at extreme scales": 10^-81.5 was wrong by up to 68%, 1e76..1e150 raised QhullError.
     Row(
