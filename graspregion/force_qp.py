@@ -1591,21 +1591,8 @@ class _Blocks:
         nx, ny, tx, ty, q, al = g.nx, g.ny, g.tx, g.ty, g.q, g.al
         for s, code in enumerate(live):
             slot[code] = s
-            if tab.kind[code] == 0:
-                terms: Sequence[_F64 | float] = (
-                    nx * nx + tx * tx,
-                    nx * ny + tx * ty,
-                    nx * al + tx * q,
-                    ny * ny + ty * ty,
-                    ny * al + ty * q,
-                    al * al + q * q,
-                )
-            else:
-                eN, eT = tab.e[code]
-                u0 = eN * nx + eT * tx
-                u1 = eN * ny + eT * ty
-                u2 = eN * al + eT * q
-                terms = (u0 * u0, u0 * u1, u0 * u2, u1 * u1, u1 * u2, u2 * u2)
+            # The scalar path's formulas, on arrays: the same floating-point operations.
+            terms = _contrib((nx, ny, tx, ty, q, al), tab.kind[code], tab.e[code])  # type: ignore[arg-type]
             for e, term in enumerate(terms):
                 out[e, s] = term
         self.flat = out.reshape(6, -1)
