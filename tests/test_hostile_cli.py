@@ -42,6 +42,8 @@ import numpy as np
 import pytest
 from helpers import PAPER_FILE, random_polygon
 
+import graspregion as gr
+
 #: The address-space limit every row runs under (KiB, as ``ulimit -v`` takes it).
 MEMORY_LIMIT_KB = 1_500_000
 #: Default wall-clock bound of a row (seconds).
@@ -127,6 +129,7 @@ class Row:
     script: bool = False  # run the installed ``graspregion`` script
     xfail: str | None = None
     check: Callable[[Result, Path], None] | None = None
+    lp_solver: str | None = None  # an optional LP backend the row needs (skipped where it is not installed)
 
 
 @dataclass
@@ -477,6 +480,7 @@ SOLVERS = [
         ("proxqp",),
         bound=15.0,
         writes=("out.json",),
+        lp_solver="proxqp",
     ),
 ]
 
@@ -567,6 +571,8 @@ assert len({row.id for row in ROWS}) == len(ROWS)
 
 def _param(row: Row) -> Any:
     marks = [pytest.mark.xfail(strict=True, reason=row.xfail)] if row.xfail else []
+    if row.lp_solver is not None and row.lp_solver not in gr.available_lp_solvers():
+        marks.append(pytest.mark.skip(reason=f"{row.lp_solver} not installed (the test extra does not need it)"))
     return pytest.param(row, id=row.id, marks=marks)
 
 
