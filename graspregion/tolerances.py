@@ -16,12 +16,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "EPSILON_TABLE_RTOL",
+    "FARKAS_RECESSION_RTOL",
+    "FARKAS_GAP_FLOOR",
+    "ACTIVE_SET_SINGULAR_RTOL",
+    "ACTIVE_SET_DEPENDENT_RTOL",
+    "ACTIVE_SET_ADD_RTOL",
+    "REFINE_CONDITION",
+    "CONDITION_MAX",
+    "EXACT_SYSTEMS_MAX",
+    "INCIDENCE_CLEAR_RTOL",
+    "INCIDENCE_TIGHT_RTOL",
+    "HEIGHT_RTOL",
+    "IMPLIED_RTOL",
     "CLOSURE_MARGIN_RTOL",
     "DIRECTION_TOL",
     "DISPLAY_RTOL",
     "EDGE_RTOL",
     "FLAT_RTOL",
     "FORCE_RTOL",
+    "NORMAL_SNAP_RTOL",
     "GENERATOR_ATOL",
     "IMPLICIT_RTOL",
     "KKT_RTOL",
@@ -35,6 +49,7 @@ __all__ = [
     "SCREEN_TOL",
     "SIGN_RTOL",
     "SINGULAR_RTOL",
+    "SYSTEM_CUT_RTOL",
     "TIE_RTOL",
     "TOLERANCES",
     "Tolerance",
@@ -52,9 +67,26 @@ DIRECTION_TOL = 1e-9
 SCREEN_TOL = 1e-7
 LP_RTOL = 1e-7
 FORCE_RTOL = 1e-6
+NORMAL_SNAP_RTOL = 1e-12
 MU_MAX = 1e6
 FLAT_RTOL = 1e-4
 DISPLAY_RTOL = 1e-5
+EPSILON_TABLE_RTOL = 1e-2
+
+IMPLIED_RTOL = 1e-12
+HEIGHT_RTOL = 1e-6
+INCIDENCE_TIGHT_RTOL = 1e-12
+INCIDENCE_CLEAR_RTOL = 1e-9
+CONDITION_MAX = 1e10
+EXACT_SYSTEMS_MAX = 1e5
+SYSTEM_CUT_RTOL = 1e-12
+REFINE_CONDITION = 100.0
+
+ACTIVE_SET_ADD_RTOL = 1e-13
+ACTIVE_SET_DEPENDENT_RTOL = 1e-14
+ACTIVE_SET_SINGULAR_RTOL = 1e-14
+FARKAS_RECESSION_RTOL = 1e-12
+FARKAS_GAP_FLOOR = 1e-12
 
 SAME_DIRECTION_ATOL = 1e-12
 SINGULAR_RTOL = 1e-10
@@ -144,6 +176,14 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "must be below this",
     ),
     Tolerance(
+        "NORMAL_SNAP_RTOL",
+        NORMAL_SNAP_RTOL,
+        "largest force, wrench or min_normal",
+        "a backend's normal force short of min_normal by at most this (rounding) is raised to min_normal; "
+        "by more, the answer is not accepted: checked on its own, because a min_normal far below the load "
+        "would hide within FORCE_RTOL of the load",
+    ),
+    Tolerance(
         "MU_MAX",
         MU_MAX,
         "(a bound on mu)",
@@ -163,6 +203,98 @@ TOLERANCES: tuple[Tolerance, ...] = (
         _SIZE,
         "the command line rounds printed box corners to this, so that a corner 2e-8 from an edge's end "
         "prints as the end",
+    ),
+    Tolerance(
+        "EPSILON_TABLE_RTOL",
+        EPSILON_TABLE_RTOL,
+        "the best epsilon",
+        "the epsilon column of Analysis.table (and analyze --sort epsilon) is certified to within this, "
+        "relative: one coarse branch-and-bound search per candidate in force closure",
+    ),
+    Tolerance(
+        "IMPLIED_RTOL",
+        IMPLIED_RTOL,
+        _SIZE,
+        "a row of a failing set is dropped as implied by another when its largest value over the box and "
+        "that row is below its offset by more than this (graspregion.volume)",
+    ),
+    Tolerance(
+        "HEIGHT_RTOL",
+        HEIGHT_RTOL,
+        _SIZE,
+        "when slicing a failing set, a system solution within this of every constraint counts as a possible "
+        "vertex height; an extra breakpoint costs time, never accuracy",
+    ),
+    Tolerance(
+        "INCIDENCE_TIGHT_RTOL",
+        INCIDENCE_TIGHT_RTOL,
+        _SIZE,
+        "in the volume triangulation (4 or more fingers), a vertex within this of a constraint is on it ...",
+    ),
+    Tolerance(
+        "INCIDENCE_CLEAR_RTOL",
+        INCIDENCE_CLEAR_RTOL,
+        _SIZE,
+        "... and one beyond this is off it; a failing set with a slack in between is sliced instead",
+    ),
+    Tolerance(
+        "CONDITION_MAX",
+        CONDITION_MAX,
+        "(a condition number)",
+        "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a failing "
+        "set with a worse one that may be a vertex is sliced instead of triangulated",
+    ),
+    Tolerance(
+        "EXACT_SYSTEMS_MAX",
+        EXACT_SYSTEMS_MAX,
+        "(a count)",
+        "most vertex systems of one block of failing sets whose doubtful decisions the volume triangulation "
+        "makes in rational arithmetic (about 30 s); more are refused with RequestTooLarge",
+    ),
+    Tolerance(
+        "SYSTEM_CUT_RTOL",
+        SYSTEM_CUT_RTOL,
+        _SIZE,
+        "the volume triangulation solves a vertex system only when its face of the box meets every row's "
+        "half-space and each of its rows cuts the face, both tested within this (rounding can only keep a system)",
+    ),
+    Tolerance(
+        "REFINE_CONDITION",
+        REFINE_CONDITION,
+        "(a condition number)",
+        "vertex systems worse conditioned than this are refined with double-double residuals",
+    ),
+    Tolerance(
+        "ACTIVE_SET_ADD_RTOL",
+        ACTIVE_SET_ADD_RTOL,
+        "largest force, wrench or min_normal",
+        "the exact force QP (graspregion.force_qp) adds a half-plane to its active set only when violated "
+        "by more than this",
+    ),
+    Tolerance(
+        "ACTIVE_SET_DEPENDENT_RTOL",
+        ACTIVE_SET_DEPENDENT_RTOL,
+        "unit normals",
+        "a half-plane normal whose projection off the active set is shorter than this (squared) depends on it",
+    ),
+    Tolerance(
+        "ACTIVE_SET_SINGULAR_RTOL",
+        ACTIVE_SET_SINGULAR_RTOL,
+        "(largest entry)^3",
+        "a 3 x 3 face system whose determinant is below this is singular: the active set is degenerate",
+    ),
+    Tolerance(
+        "FARKAS_RECESSION_RTOL",
+        FARKAS_RECESSION_RTOL,
+        "|y|_1",
+        "a Farkas vector y proves that no forces hold the object when each finger's term is at most this and "
+        "the gap exceeds FORCE_RTOL (of the load, or of the minimum normal force's part of it)",
+    ),
+    Tolerance(
+        "FARKAS_GAP_FLOOR",
+        FARKAS_GAP_FLOOR,
+        "|y|_1 (load units)",
+        "a Farkas gap decided relative to the minimum normal force's part must also exceed this, above rounding",
     ),
     Tolerance(
         "SAME_DIRECTION_ATOL",
