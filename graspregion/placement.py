@@ -152,17 +152,35 @@ def optimal_placement(
     """
     if not isinstance(candidate, Candidate):
         raise InvalidInput(f"candidate must be a graspregion Candidate, got {type(candidate).__name__}")
-    if objective not in OBJECTIVES:
-        raise InvalidInput(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
+    normal, search = _check_settings(
+        objective, min_normal, tolerance, max_evaluations, torque_scale, qp_solver, lp_solver
+    )
     load = _validate.check_load(candidate.polygon, wrench, gravity)
-    normal = _validate.check_nonnegative("min_normal", min_normal)
-    resolve_qp_solver(qp_solver)
-    resolve_lp_solver(lp_solver)
-    # Checked whatever the objective: a bad setting is a mistake even where it is not used.
-    search = _check_search(tolerance, max_evaluations, torque_scale)
     if objective == "min-force":
         return _least_force(candidate, load, normal, qp_solver, lp_solver)
     return _best_epsilon(candidate, objective, load, normal, *search, qp_solver)
+
+
+def _check_settings(
+    objective: object,
+    min_normal: object,
+    tolerance: object,
+    max_evaluations: object,
+    torque_scale: object,
+    qp_solver: object,
+    lp_solver: object,
+) -> tuple[float, tuple[float, int, float | None]]:
+    """``(min_normal, search settings)``, validated for one placement or many.
+
+    The search settings are checked whatever the objective: a bad setting is a mistake even
+    where it is not used.
+    """
+    if objective not in OBJECTIVES:
+        raise InvalidInput(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
+    normal = _validate.check_nonnegative("min_normal", min_normal)
+    resolve_qp_solver(qp_solver)
+    resolve_lp_solver(lp_solver)
+    return normal, _check_search(tolerance, max_evaluations, torque_scale)
 
 
 def _check_search(tolerance: object, max_evaluations: object, torque_scale: object) -> tuple[float, int, float | None]:
@@ -274,15 +292,12 @@ def optimal_placements(
     for candidate in rows:
         if not isinstance(candidate, Candidate):
             raise InvalidInput(f"candidates must be graspregion Candidates, got {type(candidate).__name__}")
-    if objective not in OBJECTIVES:
-        raise InvalidInput(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
+    normal, search = _check_settings(
+        objective, min_normal, tolerance, max_evaluations, torque_scale, qp_solver, lp_solver
+    )
     _validate.check_wrench(wrench)
     if gravity is not None:
         _validate.check_gravity(gravity)
-    normal = _validate.check_nonnegative("min_normal", min_normal)
-    resolve_qp_solver(qp_solver)
-    resolve_lp_solver(lp_solver)
-    search = _check_search(tolerance, max_evaluations, torque_scale)
     count = len(rows)
     fingers = {c.fingers for c in rows}
     if len(fingers) > 1:
