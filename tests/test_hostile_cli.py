@@ -983,6 +983,7 @@ def test_sigterm_while_the_temporary_file_exists_removes_it(tmp_path):
         out.write_text('{"old": true}\n')
         process = _start(problem, out, "--limit", "3000")
         caught: list[str] = []
+        terminated = False
         while process.poll() is None:
             names = os.listdir(out_dir)
             if any(name.endswith(".tmp") for name in names):
@@ -990,11 +991,13 @@ def test_sigterm_while_the_temporary_file_exists_removes_it(tmp_path):
                 caught = os.listdir(out_dir)
                 process.send_signal(signal.SIGTERM)
                 process.send_signal(signal.SIGCONT)
+                terminated = True
                 break
         _, stderr = process.communicate(timeout=60)
         assert os.listdir(out_dir) == ["result.json"], stderr  # never a temporary file left behind
         if not any(name.endswith(".tmp") for name in caught):
-            assert process.returncode == 0, stderr  # it finished before the window was seen: try again
+            # The window was missed (the run ended, or renamed before SIGSTOP took hold): try again.
+            assert process.returncode == (143 if terminated else 0), stderr
             continue
         assert process.returncode == 143 and stderr.strip().splitlines() == ["error: terminated"], stderr
         text = out.read_text()
