@@ -536,29 +536,43 @@ def solve_small(M: NDArray[np.float64], r: NDArray[np.float64]) -> tuple[NDArray
     """Solve ``M x = r`` for stacks of ``k x k`` systems; also whether each is regular.
 
     Rows of ``M`` have length at most 1 (parts of unit rows), so ``|det M| <= 1``; a system is
-    singular when ``|det M| <= SINGULAR_RTOL``.
+    singular when ``|det M| <= SINGULAR_RTOL``, and its solution is garbage (discard it).
+    """
+    x, regular, _ = solve_small_det(M, r, SINGULAR_RTOL)
+    return x, regular
+
+
+def solve_small_det(
+    M: NDArray[np.float64], r: NDArray[np.float64], singular: float | NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """Solve ``M x = r`` for stacks of ``k x k`` systems, regular when ``|det M| > singular``.
+
+    ``singular`` is a scalar or an array broadcasting to the stack: every system the caller
+    counts as regular must be solved, however small its determinant (a solution scaled by
+    ``det M`` instead, as a fixed threshold here would give, is a point anywhere). Returns the
+    solutions (garbage where singular), which are regular, and the determinants.
     """
     k = M.shape[-1]
     if k == 1:
         det = M[..., 0, 0]
-        regular = np.abs(det) > SINGULAR_RTOL
+        regular = np.abs(det) > singular
         with np.errstate(divide="ignore", invalid="ignore"):
             x = r / np.where(regular, det, 1.0)[..., None]
-        return x, regular
+        return x, regular, det
     if k == 2:
         m00, m01, m10, m11 = M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1]
         det = m00 * m11 - m01 * m10
-        regular = np.abs(det) > SINGULAR_RTOL
+        regular = np.abs(det) > singular
         inv = 1.0 / np.where(regular, det, 1.0)
         r0, r1 = r[..., 0], r[..., 1]
         x = np.stack([(r0 * m11 - m01 * r1) * inv, (m00 * r1 - r0 * m10) * inv], axis=-1)
-        return x, regular
+        return x, regular, det
     if k == 3:
         c00 = M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1]
         c01 = M[..., 1, 2] * M[..., 2, 0] - M[..., 1, 0] * M[..., 2, 2]
         c02 = M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0]
         det = M[..., 0, 0] * c00 + M[..., 0, 1] * c01 + M[..., 0, 2] * c02
-        regular = np.abs(det) > SINGULAR_RTOL
+        regular = np.abs(det) > singular
         c10 = M[..., 0, 2] * M[..., 2, 1] - M[..., 0, 1] * M[..., 2, 2]
         c11 = M[..., 0, 0] * M[..., 2, 2] - M[..., 0, 2] * M[..., 2, 0]
         c12 = M[..., 0, 1] * M[..., 2, 0] - M[..., 0, 0] * M[..., 2, 1]
@@ -575,11 +589,11 @@ def solve_small(M: NDArray[np.float64], r: NDArray[np.float64]) -> tuple[NDArray
             ],
             axis=-1,
         )
-        return x, regular
+        return x, regular, det
     det = np.linalg.det(M)
-    regular = np.abs(det) > SINGULAR_RTOL
+    regular = np.abs(det) > singular
     safe = np.where(regular[..., None, None], M, np.eye(k))
-    return np.asarray(np.linalg.solve(safe, r[..., None])[..., 0], dtype=np.float64), regular
+    return np.asarray(np.linalg.solve(safe, r[..., None])[..., 0], dtype=np.float64), regular, det
 
 
 def box_vertices(

@@ -27,6 +27,7 @@ __all__ = [
     "EXACT_SYSTEMS_MAX",
     "INCIDENCE_CLEAR_RTOL",
     "INCIDENCE_TIGHT_RTOL",
+    "NARROW_SINE",
     "HEIGHT_RTOL",
     "IMPLIED_RTOL",
     "CLOSURE_MARGIN_RTOL",
@@ -75,10 +76,11 @@ EPSILON_TABLE_RTOL = 1e-2
 
 IMPLIED_RTOL = 1e-12
 HEIGHT_RTOL = 1e-6
-INCIDENCE_TIGHT_RTOL = 1e-12
 INCIDENCE_CLEAR_RTOL = 1e-9
+INCIDENCE_TIGHT_RTOL = 1e-12
+NARROW_SINE = 1e-4
 CONDITION_MAX = 1e10
-EXACT_SYSTEMS_MAX = 1e5
+EXACT_SYSTEMS_MAX = 1e6
 SYSTEM_CUT_RTOL = 1e-12
 REFINE_CONDITION = 100.0
 
@@ -226,30 +228,41 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "vertex height; an extra breakpoint costs time, never accuracy",
     ),
     Tolerance(
-        "INCIDENCE_TIGHT_RTOL",
-        INCIDENCE_TIGHT_RTOL,
-        _SIZE,
-        "in the volume triangulation (4 or more fingers), a vertex within this of a constraint is on it ...",
-    ),
-    Tolerance(
         "INCIDENCE_CLEAR_RTOL",
         INCIDENCE_CLEAR_RTOL,
         _SIZE,
-        "... and one beyond this is off it; a failing set with a slack in between is sliced instead",
+        "in the volume triangulation (4 or more fingers), a possible vertex farther than this from a constraint "
+        "(other than its system's own) is off it, on the side of its float slack",
+    ),
+    Tolerance(
+        "INCIDENCE_TIGHT_RTOL",
+        INCIDENCE_TIGHT_RTOL,
+        _SIZE,
+        "in the volume triangulation, a possible vertex within this of a constraint of a wide failing set is on it "
+        "(rounding splits a vertex of the unrounded data into a cluster ~1e-16 wide, one vertex again); in a "
+        "narrow one, or beyond this, the slack is decided in rational arithmetic",
+    ),
+    Tolerance(
+        "NARROW_SINE",
+        NARROW_SINE,
+        "(a sine)",
+        "a failing set with two constraint normals at a sine below this is narrow: there distinct vertices lie "
+        "~1e-16 off each other's constraints (small mu), and every slack below INCIDENCE_CLEAR_RTOL is decided "
+        "in rational arithmetic",
     ),
     Tolerance(
         "CONDITION_MAX",
         CONDITION_MAX,
         "(a condition number)",
-        "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a failing "
-        "set with a worse one that may be a vertex is sliced instead of triangulated",
+        "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a worse one "
+        "that may be a vertex is decided in rational arithmetic",
     ),
     Tolerance(
         "EXACT_SYSTEMS_MAX",
         EXACT_SYSTEMS_MAX,
         "(a count)",
         "most vertex systems of one block of failing sets whose doubtful decisions the volume triangulation "
-        "makes in rational arithmetic (about 30 s); more are refused with RequestTooLarge",
+        "makes in rational arithmetic (about 20 s); beyond it the sets with the most are sliced instead (exact too)",
     ),
     Tolerance(
         "SYSTEM_CUT_RTOL",

@@ -28,9 +28,14 @@ down-closed: non-empty exactly when every ``c_j >= 0``, and then the corner ``0`
    systems are ill-conditioned so that incidences are exact; a face is the bit mask of the
    vertices on it; the simplices ``(w_D, w_F1, ..., last vertex)`` of the complete chains of
    faces, each pulled from its first vertex, triangulate ``D``. Pulling from the corner ``0``
-   skips its lower box faces at once. A polytope with a decision rounding could flip (a slack
-   between ``INCIDENCE_TIGHT_RTOL`` and ``INCIDENCE_CLEAR_RTOL``, or a possible vertex from a
-   system with condition above ``CONDITION_MAX``) is sliced instead.
+   skips its lower box faces at once. Floating point decides only what it can: a slack beyond
+   ``INCIDENCE_CLEAR_RTOL`` has the sign of its float value. In a *narrow* failing set (two
+   constraint normals at a sine below ``NARROW_SINE``, as at small ``mu``) every closer one
+   (floating point cannot tell ``0`` from ``1e-16``), and everywhere every possible vertex of a
+   system with condition above ``CONDITION_MAX`` or a slack between ``INCIDENCE_TIGHT_RTOL`` and
+   ``INCIDENCE_CLEAR_RTOL``, is decided in exact rational arithmetic on the float data; in a wide
+   one, a slack within ``INCIDENCE_TIGHT_RTOL`` is rounding (a vertex where more than ``n``
+   constraints meet, split into a cluster ~1e-16 wide: one vertex again).
 
 No convex-hull code is called (no Qhull failure on flat sets) and nothing is sampled. Everything
 is computed in units of the object's size, so the answer is the same at every scale; only the
@@ -39,7 +44,13 @@ final volume multiplies by ``prod(L)``.
 Why not tolerance-based vertex incidence everywhere: at small ``mu`` the failing sets have
 clusters of distinct vertices about 1e-9 of the size apart, and a triangulation whose incidences
 are decided within ``VERTEX_RTOL`` was off by up to 20% of the box there (found against exact
-rational arithmetic, ``tests/oracles/exact.py``).
+rational arithmetic, ``tests/oracles/exact.py``). Nor within a far smaller tolerance where
+hyperplanes meet at angles of about ``mu = 1e-8``: they put vertices 1e-8 apart along constraints
+they are not on, at slacks of about 1e-16; counting those as incidences (as ``1e-12`` did
+everywhere) gave a failing set twice its volume (issue 11). Why not exact incidences everywhere:
+a cluster split by rounding is only consistent with every near-singular system of its set decided
+exactly too, 180,000 of them for 5 fingers on a 12-gon (``mu = 0.4``); clusters are what wide sets
+have, and the narrow sets' close slacks are what rounding cannot decide.
 """
 
 from __future__ import annotations
@@ -54,8 +65,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .exceptions import InvalidInput, RequestTooLarge
-from .polytope import BoxVertices, box_systems, solve_small
+from .exceptions import InvalidInput
+from .polytope import BoxVertices, box_systems, solve_small_det
 from .tolerances import (
     CONDITION_MAX,
     EXACT_SYSTEMS_MAX,
@@ -63,6 +74,7 @@ from .tolerances import (
     IMPLIED_RTOL,
     INCIDENCE_CLEAR_RTOL,
     INCIDENCE_TIGHT_RTOL,
+    NARROW_SINE,
     REFINE_CONDITION,
     SAME_DIRECTION_ATOL,
     SIGN_RTOL,
@@ -203,6 +215,9 @@ def _down_closed_fractions(
     cuts = valid & (c < reach) & ~empty[:, None]
     frac = np.where(empty, 0.0, 1.0)
     cutting = cuts.sum(axis=1)
+    # Polytopes with the same number of rows left go through one call, whatever they started
+    # with: fewer, larger batches (each call has a fixed cost, in rational arithmetic too).
+    by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]]] = {}
     for count in np.unique(cutting[cutting > 0]).tolist():
         group = np.flatnonzero(cutting == count)
         rows, offs = _first_rows(a[group], c[group], cuts[group], count)
@@ -211,8 +226,13 @@ def _down_closed_fractions(
         for size in np.unique(h).tolist():
             sub = np.flatnonzero(h == size)
             sub_rows, sub_offs = _first_rows(rows[sub], offs[sub], kept[sub], size)
-            boxes = L[group[sub]]
-            frac[group[sub]] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
+            by_size.setdefault(size, []).append((group[sub], sub_rows, sub_offs))
+    for parts in by_size.values():
+        which = np.concatenate([part[0] for part in parts])
+        sub_rows = np.concatenate([part[1] for part in parts])
+        sub_offs = np.concatenate([part[2] for part in parts])
+        boxes = L[which]
+        frac[which] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
     return frac
 
 
@@ -427,24 +447,16 @@ def _heights(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float
 def _solve_any(
     M: NDArray[np.float64], r: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
-    """:func:`solve_small` accepting every nonsingular system, with a condition estimate.
+    """:func:`graspregion.polytope.solve_small_det` accepting every nonsingular system, with a condition estimate.
 
     The estimate is ``prod(row norms) / |det M|`` (``>= 1``); a system is singular only when
     its determinant underflows to nothing against its rows.
     """
-    k = M.shape[-1]
     rows = np.prod(np.sqrt(np.sum(M * M, axis=-1)), axis=-1)
-    det = _det(M)
-    regular = np.abs(det) > 1e-300 + 1e-15 * rows
-    safe_det = np.where(regular, det, 1.0)
-    x: NDArray[np.float64]
-    if k <= 3:
-        x, _ = solve_small(np.where(regular[..., None, None], M, np.eye(k)), r)
-    else:
-        x = np.asarray(
-            np.linalg.solve(np.where(regular[..., None, None], M, np.eye(k)), r[..., None])[..., 0], dtype=np.float64
-        )
-    condition = np.where(regular, rows / np.abs(safe_det), np.inf)
+    # Solved with this very threshold: a fixed one (SINGULAR_RTOL) would return det(M) x, a
+    # point anywhere, for the regular systems with a small determinant (small mu).
+    x, regular, det = solve_small_det(M, r, 1e-300 + 1e-15 * rows)
+    condition = np.where(regular, rows / np.abs(np.where(regular, det, 1.0)), np.inf)
     return x, regular, condition
 
 
@@ -551,9 +563,7 @@ def _refine(
             p, pe = _two_prod(rows[:, :, j], y[:, j][:, None])
             total, se = _two_sum(total, -p)
             error += se - pe
-        step, _ = (
-            solve_small(M, total + error) if k <= 3 else (np.linalg.solve(M, (total + error)[..., None])[..., 0], None)
-        )
+        step, _, _ = solve_small_det(M, total + error, 0.0)  # the systems are regular (_solve_any)
         y[index, free] += step
     return y
 
@@ -708,25 +718,45 @@ def _slacks(
     return np.concatenate([y, L[poly] - y, c[poly] - np.einsum("sd,shd->sh", y, a[poly])], axis=1)
 
 
+def _narrow(a: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """``(N,)``: polytopes with two constraint normals (rows or box axes) at a sine below ``NARROW_SINE``.
+
+    Only there can distinct vertices lie within ``INCIDENCE_TIGHT_RTOL`` of each other's
+    constraints while far apart (about slack / sine): at small ``mu`` the hyperplanes come in
+    pairs about ``mu`` apart in angle. Elsewhere such slacks are rounding, and a cluster of
+    vertices it splits is one vertex of the unrounded data.
+    """
+    N, h, n = a.shape
+    norms = np.sqrt(np.sum(a * a, axis=2))
+    unit = a / np.where(norms > 0, norms, 1.0)[:, :, None]
+    cosines = np.abs(np.concatenate([np.einsum("phn,pgn->phg", unit, unit), unit], axis=2))  # rows x (rows, axes)
+    cosines[:, np.arange(h), np.arange(h)] = 0.0
+    cosines = np.where((norms > 0)[:, :, None], cosines, 0.0)
+    cosine_max = 1.0 - 0.5 * NARROW_SINE * NARROW_SINE
+    return np.asarray(np.any(cosines >= cosine_max, axis=(1, 2)))
+
+
 def _classified_vertices(
     a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], resolved: NDArray[np.intp] | None = None
-) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_]]:
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_], NDArray[np.bool_]]:
     """Vertices of ``N`` polytopes ``{y in [0, L] : a_j . y <= c_j}`` with their incidences.
 
     The systems of :func:`_candidate_systems` are solved in floating point (refined in
     double-double above ``REFINE_CONDITION``); a solution is on its system's own constraints by
-    construction, and a slack beyond ``INCIDENCE_CLEAR_RTOL`` in absolute value has the sign of
-    its float value (solutions of systems with condition up to ``CONDITION_MAX`` are accurate to
-    about 1e-13 of the size).
+    construction (checked: one off them by ``INCIDENCE_CLEAR_RTOL`` is not trusted), and a slack
+    beyond ``INCIDENCE_CLEAR_RTOL`` in absolute value has the sign of its float value (solutions
+    of systems with condition up to ``CONDITION_MAX`` are accurate to about 1e-13 of the size).
+    Below that, in a *narrow* polytope (:func:`_narrow`), no slack is decided in floating point,
+    however small: at small ``mu``, distinct vertices 1e-8 apart lie about 1e-16 off each other's
+    constraints, as close as rounding.
 
     - A polytope with a *doubtful* decision (a slack between ``INCIDENCE_TIGHT_RTOL`` and
-      ``INCIDENCE_CLEAR_RTOL`` in absolute value, or a possible vertex of a system with condition
-      above ``CONDITION_MAX``) is resolved in exact rational arithmetic
-      (:func:`_exact_decisions`): every slack below ``INCIDENCE_CLEAR_RTOL`` at a solution, every
-      slack at a possible vertex of an ill-conditioned system, and every system that is singular
-      in floating point but not structurally (rounding turns rows that meet in a line into
-      vertices along it). Its vertices and incidences are those of the exact polytope of the
-      float data.
+      ``INCIDENCE_CLEAR_RTOL`` in absolute value, any slack below ``INCIDENCE_CLEAR_RTOL`` if it is
+      narrow, or a possible vertex of a system with condition above ``CONDITION_MAX``) is resolved
+      in exact rational arithmetic (:func:`_exact_decisions`): every such slack, every slack at a
+      possible vertex of an ill-conditioned system, and every system that is singular in floating
+      point but not structurally (rounding turns rows that meet in a line into vertices along it).
+      Its vertices and incidences are those of the exact polytope of the float data.
     - In any other polytope every slack is below ``INCIDENCE_TIGHT_RTOL`` or beyond
       ``INCIDENCE_CLEAR_RTOL`` (a gap of 1000): the constraints within ``INCIDENCE_TIGHT_RTOL``
       of a vertex are on it, which merges each cluster of vertices that rounding splits apart
@@ -744,22 +774,22 @@ def _classified_vertices(
     -------
     The vertices ``(Q, n)`` (a vertex where more than ``n`` constraints meet comes once per
     system through it), their polytope ``(Q,)`` and the constraints each is on (``(Q, m)``:
-    ``y_i >= 0``, ``y_i <= L_i``, then the rows).
+    ``y_i >= 0``, ``y_i <= L_i``, then the rows); and ``(N,)`` the polytopes to slice instead
+    (more than ``_EXACT_SYSTEMS_PER_POLYTOPE`` doubtful systems, or the most of them when all of
+    them need more than ``EXACT_SYSTEMS_MAX``; none of their vertices are returned).
 
-    Raises
-    ------
-    RequestTooLarge
-        When more than ``EXACT_SYSTEMS_MAX`` systems need rational arithmetic.
     """
     N, h, n = a.shape
     m = 2 * n + h
     points, owners, tights = [], [], []
     doubtful = np.zeros(N, dtype=bool)
     # Decided once it is known which polytopes are doubtful: the systems with a close slack or
-    # ill-conditioned (with the constraints to decide exactly, the float solution and incidences),
-    # and the systems singular in floating point, by size k.
-    close: list[tuple[_Systems, NDArray[np.bool_], NDArray[np.float64], NDArray[np.bool_]]] = []
+    # ill-conditioned (with the constraints to decide exactly), and the systems singular in
+    # floating point, by size k.
+    exact_sets: list[tuple[_Systems, NDArray[np.bool_]]] = []
     singular: list[_Systems] = []
+    close: list[tuple[_Systems, NDArray[np.bool_], NDArray[np.float64], NDArray[np.bool_]]] = []
+    narrow = _narrow(a)
     for k in range(min(n, h) + 1):
         for block in _candidate_systems(a, c, L, k):
             for start in range(0, len(block.poly), _SOLVE_CHUNK):
@@ -767,12 +797,21 @@ def _classified_vertices(
                 y, slack, regular, condition = _float_solutions(a, c, L, s)
                 own = s.own(n, m)
                 lowest = slack.min(axis=1)
-                good = regular & (condition <= CONDITION_MAX)
+                magnitude = np.abs(slack)
+                # A solution off its own constraints by more than rounding (an unrefined one far
+                # outside, or a failed solve) is no vertex to trust: if it may be one, decide it exactly.
+                solved = ~np.any(own & (magnitude >= INCIDENCE_CLEAR_RTOL), axis=1)
+                good = regular & (condition <= CONDITION_MAX) & solved
                 near = good & (lowest >= -INCIDENCE_CLEAR_RTOL)
                 ill = regular & ~good & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-14 * condition))
-                magnitude = np.abs(slack)
+                # Every other slack below INCIDENCE_CLEAR_RTOL, however small, is decided exactly: at
+                # small mu distinct vertices lie ~1e-8 apart, ~1e-16 off each other's constraints,
+                # which floating point cannot tell from a vertex on them (issue 11).
                 small = ~own & near[:, None] & (magnitude < INCIDENCE_CLEAR_RTOL)
-                gray = small & (magnitude > INCIDENCE_TIGHT_RTOL)
+                # Every close slack of a narrow polytope is decided exactly (at small mu distinct
+                # vertices lie ~1e-8 apart, ~1e-16 off each other's constraints: issue 11); in a
+                # wide one a slack within INCIDENCE_TIGHT_RTOL is rounding (see the docstring).
+                gray = small & (narrow[s.poly][:, None] | (magnitude > INCIDENCE_TIGHT_RTOL))
                 doubtful[s.poly[gray.any(axis=1) | ill]] = True
                 has_small = small.any(axis=1)
                 clear = np.flatnonzero(near & ~has_small)  # every other slack is beyond +INCIDENCE_CLEAR_RTOL
@@ -785,7 +824,6 @@ def _classified_vertices(
                     close.append((s.take(later), exact, y[later], own[later] | small[later]))
                 if k:
                     singular.append(s.take(np.flatnonzero(~regular)))
-    exact_sets: list[tuple[_Systems, NDArray[np.bool_]]] = []
     for s, exact, y, tight in close:
         clear = ~doubtful[s.poly]
         points.append(y[clear])  # within INCIDENCE_TIGHT_RTOL of every close constraint
@@ -798,13 +836,22 @@ def _classified_vertices(
             pattern = a[s.poly[:, None, None], s.rows[:, :, None], s.free[:, None, :]] != 0
             s = s.take(np.flatnonzero(_structurally_regular(pattern)))
             exact_sets.append((s, np.ones((len(s.poly), m), dtype=bool)))
-    total = sum(len(s.poly) for s, _ in exact_sets)
-    if total > EXACT_SYSTEMS_MAX:
-        raise RequestTooLarge(
-            f"the exact volumes of {int(doubtful.sum())} failing sets in {n} dimensions with up to {h} rows need "
-            f"{total:,} vertex systems solved in rational arithmetic (limit {EXACT_SYSTEMS_MAX:,.0f}, about 30 s); "
-            "use fewer fingers"
-        )
+    # A failing set with many doubtful systems (exact degeneracy: mu = 0, coincident rows) is
+    # sliced instead: slicing is exact whatever the degeneracy, and cheaper than that many
+    # systems in rational arithmetic.
+    per_polytope = np.zeros(N, dtype=np.intp)
+    for s, _ in exact_sets:
+        np.add.at(per_polytope, s.poly, 1)
+    sliced = per_polytope > _EXACT_SYSTEMS_PER_POLYTOPE
+    if per_polytope[~sliced].sum() > EXACT_SYSTEMS_MAX:
+        # Bounded time and memory: the sets with the most systems are sliced too.
+        order = np.argsort(np.where(sliced, 0, per_polytope), kind="stable")
+        sliced[order[np.cumsum(np.where(sliced, 0, per_polytope)[order]) > EXACT_SYSTEMS_MAX]] = True
+    if sliced.any():
+        for index, owner_part in enumerate(owners):
+            keep = ~sliced[owner_part]
+            points[index], owners[index], tights[index] = points[index][keep], owner_part[keep], tights[index][keep]
+        exact_sets = [(s.take(np.flatnonzero(~sliced[s.poly])), exact[~sliced[s.poly]]) for s, exact in exact_sets]
     for s, exact in exact_sets:
         if not len(s.poly):
             continue
@@ -817,12 +864,17 @@ def _classified_vertices(
     X = np.concatenate(points) if points else np.zeros((0, n))
     owner = np.concatenate(owners) if owners else np.zeros(0, dtype=np.intp)
     tight = np.concatenate(tights) if tights else np.zeros((0, m), dtype=bool)
-    return np.clip(X, 0.0, L[owner]), owner, tight
+    return np.clip(X, 0.0, L[owner]), owner, tight, sliced
 
 
 #: Systems solved at once in floating point, and in rational arithmetic (bounded memory).
 _SOLVE_CHUNK = 1 << 16
 _EXACT_CHUNK = 4096
+#: Doubtful systems of one failing set above which it is sliced instead. Rational arithmetic
+#: decides about 60,000 systems a second; slicing one 4-D set costs from about as much as 3,000 of
+#: them (mu = 0, 0.4 s for the 24 sets of a hexagon) to many times more where hyperplanes nearly
+#: coincide (mu = 1e-8: every vertex height is a breakpoint; 4.8 s against 0.04 s exactly).
+_EXACT_SYSTEMS_PER_POLYTOPE = 3000
 
 
 def _structurally_regular(pattern: NDArray[np.bool_]) -> NDArray[np.bool_]:
@@ -883,9 +935,12 @@ def _exact_decisions(
         p = s.poly
         S = len(p)
         E = scale[p]
-        A = _as_integers(a[p], E[:, None, None])  # (S, h, n): a 2^E
-        C = _as_integers(c[p], 2 * E[:, None])  # (S, h): c 2^2E
-        Lh = _as_integers(L[p], E[:, None])  # (S, n): L 2^E
+        # Each polytope's data converted once (many systems share one), then shared by reference.
+        polys, inverse = np.unique(p, return_inverse=True)
+        E_p = scale[polys]
+        A = _as_integers(a[polys], E_p[:, None, None])[inverse]  # (S, h, n): a 2^E
+        C = _as_integers(c[polys], 2 * E_p[:, None])[inverse]  # (S, h): c 2^2E
+        Lh = _as_integers(L[polys], E_p[:, None])[inverse]  # (S, n): L 2^E
         index = np.arange(S)[:, None]
         V = np.where(s.top > 0, Lh[index, s.fixed], 0).astype(object)  # (S, n - k): fixed Y = y 2^E
         if k:
@@ -906,19 +961,28 @@ def _exact_decisions(
         P = np.empty((S, n), dtype=object)  # Y_i = P_i / D
         P[index, s.fixed] = V * D[:, None]
         P[index, s.free] = P_free
-        sign = np.where(D < 0, -1, 1).astype(object)[:, None]
-        slack = np.empty((S, m), dtype=object)  # exact slacks times |D| (and a power of two)
-        slack[:, :n] = P * sign
-        slack[:, n : 2 * n] = (Lh * D[:, None] - P) * sign
-        rows_part = C * D[:, None]
-        for i in range(n):
-            rows_part = rows_part - A[:, :, i] * P[:, None, i]
-        slack[:, 2 * n :] = rows_part * sign
         own = s.own(n, m)
         flags = doubt[start : start + S] & ~own
         decided[start : start + S] = flags.sum(axis=1)
-        negative = np.where(flags, slack < 0, False)
-        zero = np.where(flags, slack == 0, False)
+        # Exact slacks times D (and a power of two), of the flagged constraints only.
+        si, sj = np.nonzero(flags)
+        slack: NDArray[np.object_] = np.empty(len(si), dtype=object)
+        lower = sj < n
+        slack[lower] = P[si[lower], sj[lower]]
+        upper = (sj >= n) & (sj < 2 * n)
+        iu, ju = si[upper], sj[upper] - n
+        slack[upper] = Lh[iu, ju] * D[iu] - P[iu, ju]
+        row = sj >= 2 * n
+        ir, jr = si[row], sj[row] - 2 * n
+        part = C[ir, jr] * D[ir]
+        for q in range(n):
+            part = part - A[ir, jr, q] * P[ir, q]
+        slack[row] = part
+        positive_D = np.greater(D[si], 0).astype(bool)
+        negative = np.zeros((S, m), dtype=bool)
+        negative[si, sj] = np.where(positive_D, np.less(slack, 0), np.greater(slack, 0)).astype(bool)
+        zero = np.zeros((S, m), dtype=bool)
+        zero[si, sj] = np.equal(slack, 0).astype(bool)
         kept = np.flatnonzero(regular & ~negative.any(axis=1))
         if not len(kept):
             continue
@@ -1039,13 +1103,8 @@ def polytope_volumes(
 
     Returns
     -------
-    ``(N,)`` volumes (0 for empty or flat polytopes).
-
-    Raises
-    ------
-    RequestTooLarge
-        When the work is estimated beyond about 30 s or 1 GB (``TRIANGULATION_WORK_MAX``,
-        ``EXACT_SYSTEMS_MAX``).
+    ``(N,)`` volumes (0 for empty or flat polytopes). Failing sets whose doubtful decisions would
+    take too many systems in rational arithmetic are sliced instead (exact too).
     """
     a = np.asarray(a, dtype=float)
     c = np.asarray(c, dtype=float)
@@ -1053,8 +1112,11 @@ def polytope_volumes(
     N, h, n = a.shape
     if n <= 3:
         return slice_volumes(a, c, L)
-    X, owner, tight = _classified_vertices(a, c, L, resolved)
-    return _pulling_volumes(_merged_by_incidence(X, owner, tight, N), N, n)
+    X, owner, tight, sliced = _classified_vertices(a, c, L, resolved)
+    volumes = _pulling_volumes(_merged_by_incidence(X, owner, tight, N), N, n)
+    if sliced.any():
+        volumes[sliced] = slice_volumes(a[sliced], c[sliced], L[sliced])
+    return volumes
 
 
 # ============================================================================ one candidate

@@ -715,41 +715,12 @@ CASES = [
     # Region.volume used to raise QhullError here; now it must give the right number.
     _volumes_row("volume-pentagon-mu-1e-8", "random_polygon(rng(3), 5)"),
     _volumes_row("volume-pentagon-mu-1e-8-scaled-1e3-right", "random_polygon(rng(3), 5) * 1e3"),
-    _volumes_row(
-        "volume-pentagon-mu-1e-8-empty",
-        "random_polygon(rng(1), 5)",
-        xfail="issue 11: silently wrong volume, 4 fingers, mu = 1e-8, random_polygon(rng(1), 5): candidate "
-        "(0, 1, 2, 3) has volume 0.0 where an independent integral over its own hyperplanes gives 0.1142",
-    ),
-    _volumes_row(
-        "volume-pentagon-mu-1e-8-scaled-1e3",
-        "random_polygon(rng(0), 5) * 1e3",
-        xfail="issue 11: silently wrong volumes, 4 fingers, mu = 1e-8, random_polygon(rng(0), 5) * 1e3: candidate "
-        "(0, 2, 3, 4) has volume 0.314 to 0.377 (times scale^4, depending on the scale) where the exact volume "
-        "(rational arithmetic over its hyperplanes) is 0.41835",
-    ),
-    _volumes_row(
-        "volume-pentagon-mu-1e-8-scaled-1e-3",
-        "random_polygon(rng(0), 5) * 1e-3",
-        xfail="issue 11: silently wrong volumes (see volume-pentagon-mu-1e-8-scaled-1e3)",
-    ),
-    _volumes_row(
-        "volume-pentagon-mu-1e-8-unscaled",
-        "random_polygon(rng(0), 5)",
-        xfail="issue 11: silently wrong volumes (see volume-pentagon-mu-1e-8-scaled-1e3)",
-    ),
-    _volumes_row(
-        "volume-heptagon-mu-1e-8",
-        "random_polygon(rng(2), 7)",
-        xfail="issue 11: silently wrong volume, 4 fingers, mu = 1e-8, random_polygon(rng(2), 7): candidate "
-        "(1, 3, 4, 6) has volume 0.1129 where the independent integral gives 0.1421",
-    ),
-    _volumes_row(
-        "volume-heptagon-mu-1e-8-reversed",
-        "random_polygon(rng(2), 7)[::-1]",
-        xfail="issue 11: silently wrong volume, 4 fingers, mu = 1e-8, random_polygon(rng(2), 7) reversed: candidate "
-        "(1, 2, 4, 6) has volume 0.1144 where the independent integral gives 0.1421",
-    ),
+    _volumes_row("volume-pentagon-mu-1e-8-empty", "random_polygon(rng(1), 5)"),
+    _volumes_row("volume-pentagon-mu-1e-8-scaled-1e3", "random_polygon(rng(0), 5) * 1e3"),
+    _volumes_row("volume-pentagon-mu-1e-8-scaled-1e-3", "random_polygon(rng(0), 5) * 1e-3"),
+    _volumes_row("volume-pentagon-mu-1e-8-unscaled", "random_polygon(rng(0), 5)"),
+    _volumes_row("volume-heptagon-mu-1e-8", "random_polygon(rng(2), 7)"),
+    _volumes_row("volume-heptagon-mu-1e-8-reversed", "random_polygon(rng(2), 7)[::-1]"),
     # Round one: bad arguments anywhere in the API.
     Case("polygon-two-vertices", "gr.Polygon([[0, 0], [1, 0]])", "InvalidPolygon", "at least 3"),
     Case("polygon-bow-tie", "gr.Polygon([[0, 0], [2, 2], [2, 0], [0, 2]])", "InvalidPolygon", "self-intersecting"),

@@ -12,13 +12,14 @@ from pathlib import Path
 import numpy as np
 import oracles as o
 import pytest
-from helpers import PAPER_VERTICES, random_polygon
+from helpers import PAPER_VERTICES, integrated_volume, random_polygon
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 import graspregion as gr
 from graspregion.contact import contact_batch
 from graspregion.hyperplanes import boundary_hyperplanes_batch
+from graspregion.polytope import solve_small, solve_small_det
 from graspregion.volume import failing_volumes, region_fill_fraction, region_volume, region_volumes
 
 CASES = Path("/work/shared/cases")
@@ -87,6 +88,74 @@ def test_four_fingers_at_tiny_mu_where_qhull_failed():
     for k in range(min(2, len(combos))):  # exact 4-D enumeration is slow
         exact, box = exact_volume(shape, combos[k], 1e-8)
         assert abs(volumes[k] - exact) <= 1e-10 * box
+
+
+@pytest.mark.parametrize(
+    ("seed", "d", "scale", "edges"),
+    [(1, 5, 1.0, (0, 1, 2, 3)), (0, 5, 1e3, (0, 2, 3, 4)), (2, 7, 1.0, (1, 3, 4, 6))],
+    ids=["pentagon-1-was-zero", "pentagon-0-scaled-1e3", "heptagon-2"],
+)
+def test_four_fingers_at_mu_1e_8_against_exact(seed, d, scale, edges):
+    """Issue 11: at mu = 1e-8 distinct vertices of a failing set lie 1e-8 apart and ~1e-16 off each
+    other's constraints (once counted as incidences: a failing set of 1.14 boxes, a volume of 0), and
+    systems with determinants below 1e-10 were "solved" to det * x (vertices near the corner). The
+    volumes were 0.0, 0.314-0.377 and 0.1129 where the exact ones are 0.1142, 0.41835 and 0.1421."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(seed), d) * scale)
+    exact, box = exact_volume(shape, edges, 1e-8)
+    assert exact > 0.3 * box  # the sets that went wrong are far from empty or full
+    assert abs(gr.Candidate(shape, edges, 1e-8).region.volume - exact) <= 1e-10 * box
+    combos = np.array([edges])
+    _, _, volumes = batched(shape, combos, 1e-8)
+    assert abs(volumes[0] - exact) <= 1e-10 * box
+    analysis = gr.analyze(shape, 4, 1e-8)
+    index = [tuple(c.edges) for c in analysis.candidates].index(edges)
+    assert abs(analysis.volumes()[index] - exact) <= 1e-10 * box
+
+
+def test_four_fingers_at_mu_1e_8_reversed_heptagon_against_integral():
+    """Issue 11, the same heptagon clockwise: every candidate's volume (batched and one by one)
+    against the integral over its own hyperplanes (candidate (1, 2, 4, 6) gave 0.1144 for 0.1421)."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(2), 7)[::-1])
+    analysis = gr.analyze(shape, 4, 1e-8)
+    assert (1, 2, 4, 6) in [tuple(c.edges) for c in analysis.candidates]
+    for candidate, volume in zip(analysis.candidates, analysis.volumes(), strict=True):
+        A, b = candidate.hyperplanes
+        lengths = np.asarray(candidate.region.lengths)
+        box = float(np.prod(lengths))
+        reference = integrated_volume(A, b, lengths, samples=8000)
+        assert abs(volume - reference) <= 1e-3 * box, candidate.edges
+        assert abs(candidate.region.volume - volume) <= 1e-12 * box
+
+
+def test_a_regular_system_with_a_tiny_determinant_is_solved():
+    """A 3x3 vertex system of the heptagon's failing set at mu = 1e-8 (two rows 2e-10 apart,
+    determinant 7e-11 < SINGULAR_RTOL): solved with the caller's threshold it is the exact
+    solution to its condition (7e9) times rounding, not det * x; with SINGULAR_RTOL it is singular."""
+    M = np.array(
+        [
+            [0.02030874434454808, 0.7106270329157915, 0.0],
+            [0.7181765506402528, 0.1823635442405066, 0.6715400061370204],
+            [0.020308744502155494, 0.7106270331302552, 0.0],
+        ]
+    )
+    r = np.array([0.0689610112494875, 0.9241301336580262, 0.06896101127029963])
+    F = [[Fraction(float(v)) for v in row] for row in M]
+
+    def det3(rows):  # cyclic cofactor expansion along the first row, in fractions
+        return sum(
+            rows[0][k] * (rows[1][(k + 1) % 3] * rows[2][(k + 2) % 3] - rows[1][(k + 2) % 3] * rows[2][(k + 1) % 3])
+            for k in range(3)
+        )
+
+    D = det3(F)
+    exact = np.array(
+        [float(det3([[Fraction(float(r[i])) if j == col else F[i][j] for j in range(3)] for i in range(3)]) / D)
+         for col in range(3)]
+    )  # fmt: skip
+    x, regular, det = solve_small_det(M[None], r[None], 1e-15)
+    assert regular[0] and abs(det[0] - float(D)) <= 1e-15  # rounding of products of order 1
+    assert np.max(np.abs(x[0] - exact)) <= 7e9 * 1e-15 * np.max(np.abs(exact))
+    assert not solve_small(M[None], r[None])[1][0]
 
 
 def scipy_failing_volume(A, b, L, sign):
