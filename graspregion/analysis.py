@@ -22,7 +22,6 @@ from numpy.typing import ArrayLike, NDArray
 from . import _validate
 from ._combinations import ComplementCombinations
 from ._deprecation import renamed_keywords, warn_deprecated
-from ._linalg import cross2
 from .closure import every_cone_edge_in_play, force_closure, force_closure_lp
 from .cone import span_vectors
 from .contact import ContactBatch, PlanarContacts, contact_batch
@@ -305,8 +304,10 @@ SORT_KEYS = {
 #: The columns :meth:`Analysis.table` gives by default, and every column it can give.
 DEFAULT_COLUMNS = ("edges", "J", "volume", "box_volume", "fill")
 COLUMNS = ("index", *DEFAULT_COLUMNS, "force_closure_volume", "epsilon", "placement", "value")
-#: Relative tolerance of the ``epsilon`` column's certified search (:func:`optimal_placement`).
-#: Candidates per block of the batched computations (bounds memory whatever their number).
+#: Candidates per block of the batched computations (bounds memory whatever their number). Measured
+#: on random_star(100, 0) with 3 fingers, random_star(20, 0) with 4 and random_star(1000, 0) with 2:
+#: the whole call is within a few per cent of its best from 4096 to 16384, 8192 best (smaller
+#: blocks slow region_volumes down; the rest of the call alone is fastest near 4096).
 _BLOCK = 8192
 
 
@@ -420,7 +421,7 @@ class Analysis:
         for start in range(0, m, _BLOCK):
             block = combos[start : start + _BLOCK].astype(np.intp)
             contacts = contact_batch(polygon, block, mu)
-            batch = boundary_hyperplanes_batch(contacts)
+            batch = boundary_hyperplanes_batch(contacts, ordered=False)
             stop = start + len(block)
             J[start:stop] = batch.J
             fill[start:stop] = region_volumes(
@@ -777,24 +778,27 @@ def _closure_possible(contacts: ContactBatch, batch: HyperplaneBatch, polygon: P
     """Per candidate: every cone edge in some span vector, and rank-3 primitive wrenches.
 
     The rank is tested at a generic placement: the rank condition fails on a set of measure zero,
-    or everywhere.
+    or everywhere. The wrenches' force rows have rank 2 unless their Gram matrix is singular; then
+    the torque row must stick out of their span. Arrays are ``(2n, K)``, one row per cone edge, so
+    that sums over cone edges add rows.
     """
-    in_play = (batch.H.max(axis=2) > 0).all(axis=1) & (batch.J > 0)
+    in_play = (np.einsum("kcj->kc", batch.H) > 0).all(axis=1) & (batch.J > 0)  # H >= 0
     K, n = contacts.lengths.shape
     generic = 0.5 + 0.1 * np.sin(np.arange(1, n + 1))  # an interior, non-special point of each box
     points = polygon.reference_point + contacts.arms + (contacts.lengths * generic)[..., None] * contacts.tangents
-    arms = points - polygon.centroid  # (K, n, 2)
-    cones = contacts.cone_edges * np.hypot(1.0, mu)  # (K, n, 2 cone edges, 2)
-    forces = cones.reshape(K, 2 * n, 2)  # rows of W: forces.T; torque row below, over the size
-    torque = cross2(np.repeat(arms, 2, axis=1), forces) / polygon.size  # (K, 2n)
-    gram = np.einsum("kmi,kmj->kij", forces, forces)  # (K, 2, 2)
-    det = gram[:, 0, 0] * gram[:, 1, 1] - gram[:, 0, 1] ** 2
-    full = det > RANK_RTOL * np.maximum(gram[:, 0, 0] * gram[:, 1, 1], 1e-300)
-    safe = np.where(full[:, None, None], gram, np.eye(2))
-    coefficients = np.linalg.solve(safe, np.einsum("kmi,km->ki", forces, torque)[..., None])[..., 0]
-    residual = torque - np.einsum("kmi,ki->km", forces, coefficients)
-    scale = np.maximum(np.linalg.norm(torque, axis=1), 1.0)
-    return in_play & full & (np.linalg.norm(residual, axis=1) > RANK_RTOL * scale)
+    arms = np.repeat((points - polygon.centroid).T, 2, axis=1).reshape(2, 2 * n, K)  # of each cone edge's finger
+    forces = (contacts.cone_edges * np.hypot(1.0, mu)).reshape(K, 2 * n, 2).T  # (2, 2n, K): columns of W
+    fx, fy = np.ascontiguousarray(forces[0]), np.ascontiguousarray(forces[1])
+    torque = (arms[0] * fy - arms[1] * fx) / polygon.size  # the torque row, over the size
+    xx, xy, yy = (fx * fx).sum(axis=0), (fx * fy).sum(axis=0), (fy * fy).sum(axis=0)  # the Gram matrix
+    det = xx * yy - xy * xy
+    full = det > RANK_RTOL * np.maximum(xx * yy, 1e-300)
+    det = np.where(full, det, 1.0)
+    xt, yt = (fx * torque).sum(axis=0), (fy * torque).sum(axis=0)
+    cx, cy = (yy * xt - xy * yt) / det, (xx * yt - xy * xt) / det  # the torque row's projection
+    residual = np.sqrt(((torque - fx * cx - fy * cy) ** 2).sum(axis=0))
+    scale = np.maximum(np.sqrt((torque * torque).sum(axis=0)), 1.0)
+    return in_play & full & (residual > RANK_RTOL * scale)
 
 
 def _readonly_any(values: ArrayLike) -> NDArray[Any]:

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._deprecation import warn_deprecated
 from ._linalg import cross2
-from .cone import span_vectors_batch
+from .cone import span_vector_supports, span_vectors_batch
 from .contact import ContactBatch, PlanarContacts
 
 __all__ = ["HyperplaneBatch", "boundary_hyperplanes", "boundary_hyperplanes_batch"]
@@ -75,18 +75,27 @@ class HyperplaneBatch(NamedTuple):
     mask: NDArray[np.bool_]
 
 
-def boundary_hyperplanes_batch(contacts: ContactBatch) -> HyperplaneBatch:
+def boundary_hyperplanes_batch(contacts: ContactBatch, *, ordered: bool = True) -> HyperplaneBatch:
     """Span vectors and hyperplanes of many candidates at once (eq. 7, 14-19), vectorised.
 
-    The same rays, values and column order as :func:`graspregion.cone.span_vectors` followed by
-    :func:`boundary_hyperplanes` for each candidate (the same floating-point operations), without
-    a loop over candidates. Callers bound the memory by passing blocks of candidates.
+    By default the same rays, values and column order as :func:`graspregion.cone.span_vectors`
+    followed by :func:`boundary_hyperplanes` for each candidate (the same floating-point
+    operations), without a loop over candidates. Callers bound the memory by passing blocks of
+    candidates.
 
     Parameters
     ----------
     contacts
         The candidates' contact data (:func:`graspregion.contact.contact_batch`).
+    ordered
+        ``False``: each candidate's columns in the order of the span vectors' supports
+        (:func:`graspregion.cone.span_vector_supports`), not in lexicographic order; the same
+        span vectors, and hyperplanes equal to rounding (``A[i, j] = sum_c h_j[2i + c] (t_i x e_ic)``
+        from the moment of each cone edge, computed once). About three times faster, for callers
+        to whom the order does not matter (volumes, fill fractions, force-closure flags).
     """
+    if not ordered:
+        return _unordered_hyperplanes(contacts)
     K, n = contacts.lengths.shape
     owner, slot, rays = span_vectors_batch(contacts.cone_edges.reshape(K, 2 * n, 2))
     counts = np.bincount(owner, minlength=K).astype(np.intp)
@@ -101,6 +110,28 @@ def boundary_hyperplanes_batch(contacts: ContactBatch) -> HyperplaneBatch:
     A[owner, :, slot] = cross2(contacts.tangents[owner], forces)
     b[owner, slot] = cross2(contacts.arms[owner], forces).sum(axis=-1)
     return HyperplaneBatch(counts, H, A, b, np.arange(Jmax)[None, :] < counts[:, None])
+
+
+def _unordered_hyperplanes(contacts: ContactBatch) -> HyperplaneBatch:
+    """:func:`boundary_hyperplanes_batch` with ``ordered=False``."""
+    K, n = contacts.lengths.shape
+    m = 2 * n
+    supports = span_vector_supports(contacts.cone_edges.reshape(K, m, 2))
+    _, _, Jmax = supports.entries.shape
+    # H[k, c, j] is the sum of entries[t, k, j] with directions[t, k, j] = c (a pair's zero entry
+    # shares its first direction): np.bincount adds them, into a fresh contiguous array.
+    column = np.arange(Jmax)
+    place = (supports.directions + (m * np.arange(K))[:, None]) * Jmax + column  # (k m + c) Jmax + j
+    sums = np.bincount(place.reshape(-1), supports.entries.reshape(-1), minlength=K * m * Jmax)
+    H = sums.astype(np.float64, copy=False).reshape(K, m, Jmax)  # float64 already (weighted counts)
+    # The moments of a unit force along cone edge c of finger i: per unit of l_i, t_i x e_ic, and
+    # with the finger at its edge's start, (r0_i - c) x e_ic. A span vector's are their sums.
+    lever = cross2(contacts.tangents[:, :, None, :], contacts.cone_edges).reshape(K, m, 1)
+    base = cross2(contacts.arms[:, :, None, :], contacts.cone_edges).reshape(K, m)
+    moments = (lever * H).reshape(K, n, 2, Jmax)  # finger i's two cone edges are rows 2i, 2i + 1
+    A = moments[:, :, 0] + moments[:, :, 1]
+    b = np.einsum("kc,kcj->kj", base, H)
+    return HyperplaneBatch(supports.J, H, A, b, column[None, :] < supports.J[:, None])
 
 
 def finger_forces(polygon: Any, edges: Any, mu: float, k: ArrayLike) -> NDArray[np.float64]:

@@ -4,8 +4,10 @@ import numpy as np
 import oracles as o
 import pytest
 from helpers import ORACLE_CASE_IDS, ORACLE_CASES, case_analysis, case_oracle, column_sets_equal
+from oracles import whole as w
 
-from graspregion.cone import span_vectors
+import graspregion as gr
+from graspregion.cone import span_vector_supports, span_vectors
 
 
 @pytest.mark.parametrize("case", ORACLE_CASE_IDS)
@@ -35,3 +37,38 @@ def test_span_vectors_are_in_lexicographic_order(paper):
     H = span_vectors(paper.contacts((0, 1, 3), 0.5).friction_matrix)
     keys = [tuple(np.round(column, 12)) for column in H.T]
     assert keys == sorted(keys)
+
+
+def test_frictionless_rectangle_keeps_every_ray_of_coinciding_cone_edges():
+    """With mu = 0 each finger's two cone edges coincide, so span vectors come in groups equal but
+    for which of the two carries the force: none of them is dropped as a duplicate. Four fingers,
+    one on each side of a 3 x 2 rectangle: each side pairs with the opposite one, 2 x 2 ways each."""
+    V = w.rectangle(3.0, 2.0)
+    contacts = gr.Polygon(V).contacts((0, 1, 2, 3), 0.0)
+    H = span_vectors(contacts.friction_matrix)
+    brute = o.brute_force_span_vectors(o.force_matrix_E1(V, (0, 1, 2, 3), 0.0))
+    assert H.shape == brute.shape == (8, 8)
+    assert column_sets_equal(H, brute, 1e-12)
+    for column in H.T:  # k_a = k_b = 1 on one cone edge of each of two opposite sides
+        a, c = np.flatnonzero(column)
+        assert column[a] == column[c] == 1.0 and (c // 2 - a // 2) == 2
+
+
+def test_span_vector_supports_are_span_vectors_in_support_order(paper):
+    """span_vector_supports builds each candidate's span vectors, in the order of their supports
+    (pairs, then triples, each in combination order), with the values of span_vectors."""
+    combos = [(0, 1, 3), (0, 2, 3), (1, 2, 3)]
+    directions = np.stack([paper.contacts(edges, 0.5).friction_matrix.T for edges in combos])
+    supports = span_vector_supports(directions)
+    for k, edges in enumerate(combos):
+        J = supports.J[k]
+        H = np.zeros((6, J))
+        for t in range(3):
+            np.add.at(H, (supports.directions[t, k, :J], np.arange(J)), supports.entries[t, k, :J])
+        assert not supports.entries[:, k, J:].any()
+        want = span_vectors(paper.contacts(edges, 0.5).friction_matrix)
+        assert column_sets_equal(H, want, 0.0)
+        assert column_sets_equal(H, o.brute_force_span_vectors(o.force_matrix_E1(o.PAPER_VERTICES, edges, 0.5)), 1e-9)
+        sizes = np.count_nonzero(H, axis=0)
+        supports_of = [tuple(np.flatnonzero(column)) for column in H.T]
+        assert list(sizes) == sorted(sizes) and supports_of == sorted(supports_of, key=lambda s: (len(s), s))

@@ -3,11 +3,13 @@
 import numpy as np
 import oracles as o
 import pytest
-from helpers import ORACLE_CASE_IDS, ORACLE_CASES, case_analysis, case_oracle
+from helpers import ORACLE_CASE_IDS, ORACLE_CASES, case_analysis, case_oracle, column_sets_equal, random_polygon
+from oracles import whole as w
 
 import graspregion as gr
 from graspregion.cone import span_vectors
-from graspregion.hyperplanes import boundary_hyperplanes
+from graspregion.contact import contact_batch
+from graspregion.hyperplanes import boundary_hyperplanes, boundary_hyperplanes_batch
 
 
 @pytest.mark.parametrize("case", ORACLE_CASE_IDS)
@@ -53,6 +55,60 @@ def test_a_candidate_without_span_vectors_has_an_empty_region():
     assert A.shape == (2, 0) and b.shape == (0,)
     region = candidate.region
     assert region.volume == 0.0 and region.pieces == [] and not region.contains([1.0, 3.0])
+
+
+def polygon_of(d, seed, convex=False):
+    return random_polygon(np.random.default_rng(seed), d, convex=convex)
+
+
+#: (vertices, fingers, mu): random polygons with 2 to 5 fingers, frictionless ones among them (each
+#: cone's two edges coincide), and rectangles, whose parallel sides give antipodal pairs.
+UNORDERED_CASES = {
+    "star-9-n2": (polygon_of(9, 101), 2, 0.4),
+    "convex-8-n3-mu0": (polygon_of(8, 102, convex=True), 3, 0.0),
+    "star-8-n3": (polygon_of(8, 103), 3, 0.7),
+    "star-7-n4": (polygon_of(7, 104), 4, 0.3),
+    "star-6-n4-mu0": (polygon_of(6, 105), 4, 0.0),
+    "convex-7-n5": (polygon_of(7, 106, convex=True), 5, 0.5),
+    "star-6-n5-mu0": (polygon_of(6, 107), 5, 0.0),
+    "rectangle-n2-mu0": (w.rectangle(4.0, 1.0), 2, 0.0),
+    "rectangle-n3-mu0.2": (w.rectangle(4.0, 1.0), 3, 0.2),
+    "rectangle-n4-mu0": (w.rectangle(3.0, 2.0), 4, 0.0),
+    "rectangle-n4-mu0.5": (w.rectangle(3.0, 2.0), 4, 0.5),
+}
+
+
+@pytest.mark.parametrize("case", list(UNORDERED_CASES))
+def test_the_unordered_batch_has_each_candidates_hyperplanes(case):
+    """boundary_hyperplanes_batch(ordered=False) gives every candidate the span vectors of the
+    brute-force oracle and, as sets of columns (h_j; A_j; b_j), those of span_vectors followed by
+    boundary_hyperplanes, one candidate at a time: only their order differs."""
+    V, n, mu = UNORDERED_CASES[case]
+    polygon = gr.Polygon(V)
+    combos = gr.screen(polygon, n, mu).array.astype(np.intp)
+    assert len(combos) > 0
+    fast = boundary_hyperplanes_batch(contact_batch(polygon, combos, mu), ordered=False)
+    ordered = boundary_hyperplanes_batch(contact_batch(polygon, combos, mu))
+    K, Jmax = fast.mask.shape
+    assert fast.H.shape == (K, 2 * n, Jmax) and fast.A.shape == (K, n, Jmax) and fast.b.shape == (K, Jmax)
+    np.testing.assert_array_equal(fast.J, ordered.J)
+    np.testing.assert_array_equal(fast.mask, np.arange(Jmax) < fast.J[:, None])
+    pairs = 0
+    for k, edges in enumerate(combos.tolist()):
+        J = int(fast.J[k])
+        assert not fast.H[k, :, J:].any() and not fast.A[k, :, J:].any() and not fast.b[k, J:].any()
+        contacts = polygon.contacts(edges, mu)
+        H = span_vectors(contacts.friction_matrix)
+        A, b = boundary_hyperplanes(contacts, H)
+        assert H.shape[1] == J
+        assert column_sets_equal(fast.H[k, :, :J], o.brute_force_span_vectors(o.force_matrix_E1(V, edges, mu)), 1e-9)
+        assert column_sets_equal(fast.H[k, :, :J], H, 0.0), edges  # the same values
+        got = np.vstack([fast.H[k, :, :J], fast.A[k, :, :J], fast.b[k, :J] / polygon.size])
+        want = np.vstack([H, A, b / polygon.size])
+        assert column_sets_equal(got, want, 1e-12), (edges, got.round(6), want.round(6))
+        pairs += int(np.count_nonzero(np.count_nonzero(H, axis=0) == 2))
+    if case.startswith("rectangle"):
+        assert pairs > 0  # antipodal pairs were among the span vectors compared
 
 
 # ------------------------------------------------------------------------------ deprecated names
