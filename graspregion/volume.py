@@ -232,8 +232,78 @@ def _down_closed_fractions(
         sub_rows = np.concatenate([part[1] for part in parts])
         sub_offs = np.concatenate([part[2] for part in parts])
         boxes = L[which]
-        frac[which] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
+        if sub_rows.shape[1] == 1 and sub_rows.shape[2] <= 4:  # nested quadrature grows like 2^(n^2 / 2)
+            frac[which] = _one_row_fractions(sub_rows[:, 0], sub_offs[:, 0], boxes)
+        else:
+            frac[which] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
     return frac
+
+
+def _one_row_fractions(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vol{y in [0, L] : a . y <= c} / prod(L)`` for one row ``a >= 0`` per set (``(N, n)``, ``c >= 0``).
+
+    Most failing sets keep one row. In coordinates ``u_i = y_i / L_i`` the row is
+    ``sum_i w_i u_i <= c`` with ``w_i = a_i L_i``, ordered increasing; the measure is integrated
+    exactly over the largest coordinate, ``int_0^1 f(c - w_n t) dt``, between the breakpoints
+    where ``c - w_n t`` is a sum of a subset of the others' ``w`` (there the integrand, a
+    polynomial of degree ``n - 1``, changes), by Gauss-Legendre with ``ceil(n / 2)`` nodes per
+    segment, down to two coordinates in closed form (:func:`_unit_square_fraction`). No
+    inclusion-exclusion, whose terms cancel when a ``w_i`` is small: every step adds
+    nonnegative terms.
+    """
+    w = np.sort(a * L, axis=1)
+    return _unit_box_fraction(w, c)
+
+
+def _unit_box_fraction(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vol{u in [0, 1]^n : w . u <= c}`` for ``(M, n)`` sorted ``w >= 0`` (the largest positive)."""
+    M, n = w.shape
+    if n == 1:
+        return _unit_interval_fraction(w[:, 0], c)
+    if n == 2:
+        return _unit_square_fraction(w[:, 0], w[:, 1], c)
+    last = w[:, -1]
+    rest = w[:, :-1]
+    subsets = np.array(list(itertools.product((0.0, 1.0), repeat=n - 1))).T  # (n - 1, 2^(n-1))
+    sums = rest @ subsets  # (M, 2^(n-1))
+    positive = last > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        breaks = np.where(positive[:, None], (c[:, None] - sums) / np.where(positive, last, 1.0)[:, None], 0.0)
+    points = np.sort(np.concatenate([np.zeros((M, 1)), np.ones((M, 1)), np.clip(breaks, 0.0, 1.0)], axis=1), axis=1)
+    width = np.diff(points, axis=1)  # (M, S)
+    nodes, weights = _GAUSS[(n + 1) // 2]
+    t = points[:, :-1, None] + width[:, :, None] * nodes  # (M, S, g)
+    inner_c = (c[:, None, None] - last[:, None, None] * t).reshape(-1)
+    inner_w = np.repeat(rest, t.shape[1] * t.shape[2], axis=0)
+    values = _unit_box_fraction(inner_w, inner_c).reshape(t.shape)
+    return np.sum(width[:, :, None] * weights * values, axis=(1, 2))
+
+
+def _unit_interval_fraction(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``|{u in [0, 1] : w u <= c}|``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(w > 0, np.clip(c / np.where(w > 0, w, 1.0), 0.0, 1.0), np.where(c >= 0, 1.0, 0.0))
+
+
+def _unit_square_fraction(
+    w1: NDArray[np.float64], w2: NDArray[np.float64], c: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Area of ``{u in [0, 1]^2 : w1 u1 + w2 u2 <= c}`` for ``0 <= w1 <= w2``, in closed form.
+
+    ``int_0^1 clip((c - w1 u1) / w2, 0, 1) du1``: 1 up to ``p = (c - w2) / w1``, the line down to
+    ``q = c / w1``, 0 beyond (each clipped to ``[0, 1]``). The line's part is its width times its
+    mean height ``(c - w1 (p + q) / 2) / w2``, which lies in ``[0, 1]``: the cancellation in it is
+    at most the rounding of ``c <= w1 + w2 <= 2 w2``, relative to 1.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        steep = w1 > 0
+        safe1 = np.where(steep, w1, 1.0)
+        p = np.where(steep, np.clip((c - w2) / safe1, 0.0, 1.0), 0.0)
+        q = np.where(steep, np.clip(c / safe1, 0.0, 1.0), 1.0)
+        safe2 = np.where(w2 > 0, w2, 1.0)
+        mean = np.where(steep, (c - 0.5 * w1 * (p + q)) / safe2, c / safe2)
+        flat = np.where(w2 > 0, np.clip(mean, 0.0, 1.0), np.where(c >= 0, 1.0, 0.0))
+        return np.where(steep, p + (q - p) * np.clip(mean, 0.0, 1.0), flat)
 
 
 def _first_rows(
@@ -251,22 +321,59 @@ def _drop_implied(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.
     That LP is a fractional knapsack; by duality its optimum is
     ``min over lambda >= 0 of lambda c_k + sum_i L_i max(0, a_ji - lambda a_ki)``, a convex
     piecewise-linear function whose minimum is at ``0`` or at a breakpoint ``a_ji / a_ki``.
+
+    Most sets keep one row: first every row is tested against one pivot per set, the row that
+    leaves the least of the box's diagonal (``c_k / a_k . L`` smallest); only the sets with more
+    than one row left go through every pair (:func:`_drop_implied_pairs`). A row dropped by the
+    pivot is implied by it, and the pivot is kept or implied by a kept row.
     """
     N, h, n = a.shape
     if h == 1:
         return np.ones((N, 1), dtype=bool)
-    aj = a[:, :, None, :]  # value rows j
-    ak = a[:, None, :, :]  # weight rows k
+    reach = np.einsum("phn,pn->ph", a, L)
+    pivot = np.argmin(c / np.where(reach > 0, reach, 1.0), axis=1)
+    ak = np.take_along_axis(a, pivot[:, None, None], axis=1)[:, 0]  # (N, n)
+    ck = np.take_along_axis(c, pivot[:, None], axis=1)[:, 0]
+    beaten = _implied(a, ak[:, None, :], c, ck[:, None], L[:, None, :])  # (N, h)
+    beaten[np.arange(N), pivot] = False
+    kept = ~beaten
+    left = kept.sum(axis=1)
+    for count in np.unique(left[left > 1]).tolist():
+        group = np.flatnonzero(left == count)
+        index = np.argsort(~kept[group], axis=1, kind="stable")[:, :count]
+        rows = np.take_along_axis(a[group], index[:, :, None], axis=1)
+        offsets = np.take_along_axis(c[group], index, axis=1)
+        still = _drop_implied_pairs(rows, offsets, L[group])
+        sub = kept[group]
+        np.put_along_axis(sub, index, still, axis=1)
+        kept[group] = sub
+    return kept
+
+
+def _implied(
+    aj: NDArray[np.float64],
+    ak: NDArray[np.float64],
+    cj: NDArray[np.float64],
+    ck: NDArray[np.float64],
+    L: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """Whether row ``j`` is implied by row ``k`` (or repeats it), broadcast: rows ``(..., n)``, offsets ``(...)``."""
     with np.errstate(divide="ignore", invalid="ignore"):
         breaks = np.where(ak > 0, aj / np.where(ak > 0, ak, 1.0), 0.0)
-    lam = np.concatenate([np.zeros((N, h, h, 1)), breaks], axis=3)  # (N, j, k, n + 1)
-    excess = aj[:, :, :, None, :] - lam[..., None] * ak[:, :, :, None, :]
-    dual = lam * c[:, None, :, None] + np.sum(L[:, None, None, None, :] * np.maximum(excess, 0.0), axis=4)
-    best = dual.min(axis=3)  # (N, j, k)
-    implied = best < c[:, :, None] - IMPLIED_RTOL
-    same = np.max(np.abs(aj - ak), axis=3) <= SAME_DIRECTION_ATOL
-    repeat = same & (np.abs(c[:, None, :] - c[:, :, None]) <= IMPLIED_RTOL)
-    beaten = (implied | repeat) & ~np.eye(h, dtype=bool)[None]  # [p, j, k]: k makes j redundant
+    shape = np.broadcast_shapes(aj.shape, ak.shape)
+    lam = np.concatenate([np.zeros(shape[:-1] + (1,)), np.broadcast_to(breaks, shape)], axis=-1)  # (..., n + 1)
+    excess = aj[..., None, :] - lam[..., None] * ak[..., None, :]
+    dual = lam * ck[..., None] + np.sum(L[..., None, :] * np.maximum(excess, 0.0), axis=-1)
+    implied = dual.min(axis=-1) < cj - IMPLIED_RTOL
+    same = np.max(np.abs(aj - ak), axis=-1) <= SAME_DIRECTION_ATOL
+    return implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL))
+
+
+def _drop_implied_pairs(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """:func:`_drop_implied` by every pair of rows."""
+    N, h, n = a.shape
+    beaten = _implied(a[:, :, None, :], a[:, None, :, :], c[:, :, None], c[:, None, :], L[:, None, None, :])
+    beaten &= ~np.eye(h, dtype=bool)[None]  # [p, j, k]: k makes j redundant
     # A row goes only when a row that nothing beats makes it redundant: every dropped row is
     # then implied by a kept one, whatever rounding does to the pairwise tests (a cycle of
     # mutual "implications" keeps all its rows). Implication is transitive, so a row beaten

@@ -13,6 +13,7 @@ import numpy as np
 import oracles as o
 import pytest
 from helpers import PAPER_VERTICES, integrated_volume, random_polygon
+from oracles.exact import exact_polytope_volume
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection
 
@@ -156,6 +157,37 @@ def test_a_regular_system_with_a_tiny_determinant_is_solved():
     assert regular[0] and abs(det[0] - float(D)) <= 1e-15  # rounding of products of order 1
     assert np.max(np.abs(x[0] - exact)) <= 7e9 * 1e-15 * np.max(np.abs(exact))
     assert not solve_small(M[None], r[None])[1][0]
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_failing_sets_of_one_row_against_exact_rationals(n):
+    """A failing set that keeps one row has its own closed-form path (nested exact quadrature over
+    the unit box); against exact rational arithmetic on rows with zero, tiny and ordinary
+    coefficients, both sides of the hyperplane, cutting the box anywhere."""
+    rng = np.random.default_rng(100 + n)
+    cases = []
+    for trial in range(12 if n < 4 else 8):
+        a = rng.uniform(0.05, 1.0, n)
+        if trial % 3 == 1:
+            a[rng.integers(n)] = 0.0
+        if trial % 3 == 2:
+            a[rng.integers(n)] = 1e-9
+        L = rng.uniform(0.3, 2.0, n)
+        b = -rng.uniform(0.02, 0.98) * float(a @ L)
+        cases.append((a, b, L))
+    A = np.array([a[:, None] for a, _, _ in cases])  # (K, n, 1)
+    b = np.array([[b] for _, b, _ in cases])
+    lengths = np.array([L for _, _, L in cases])
+    down, up, box = failing_volumes(A, b, np.ones((len(cases), 1), dtype=bool), lengths, 1.0)
+    for k, (a, offset, L) in enumerate(cases):
+        box_rows = [[Fraction(-1 if j == i else 0) for j in range(n)] for i in range(n)]
+        box_rows += [[Fraction(1 if j == i else 0) for j in range(n)] for i in range(n)]
+        box_offsets = [Fraction(0)] * n + [Fraction(float(x)) for x in L]
+        row = [Fraction(float(x)) for x in a]
+        below = exact_polytope_volume(box_rows + [row], box_offsets + [-Fraction(float(offset))])
+        above = exact_polytope_volume(box_rows + [[-x for x in row]], box_offsets + [Fraction(float(offset))])
+        assert abs(down[k] * box[k] - float(below)) <= 1e-12 * box[k], (k, a, offset, L)
+        assert abs(up[k] * box[k] - float(above)) <= 1e-12 * box[k], (k, a, offset, L)
 
 
 def scipy_failing_volume(A, b, L, sign):
