@@ -628,6 +628,36 @@ def slice_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.float6
     return out
 
 
+def _down_closed_areas(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Exact areas of ``N`` down-closed polygons ``{y in [0, L] : a_j . y <= c_j}``, ``a >= 0``, ``(N, h, 2)``.
+
+    The slices of 3-D failing sets. ``f(y_1) = clip(min_j (c_j - a_j1 y_1) / a_j2, 0, L_2)`` over
+    ``[0, U]`` (``U`` the bound of the rows with ``a_j2 = 0``) is piecewise linear, with its
+    breakpoints among the points where a row meets ``0`` or ``L_2`` and where two rows meet: the
+    trapezoid rule on all of them, sorted, is exact.
+    """
+    N, h, _ = a.shape
+    a1, a2 = a[..., 0], a[..., 1]
+    steep = a1 > 0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        bound = np.where((a2 == 0) & steep, c / np.where(steep, a1, 1.0), np.inf)
+        bound = np.where((a2 == 0) & ~steep & (c < 0), -np.inf, bound)  # 0 <= c_j fails: empty
+        U = np.clip(np.min(bound, axis=1, initial=np.inf), 0.0, L[:, 0])
+        safe1 = np.where(steep, a1, 1.0)
+        meet_top = np.where(steep, (c - a2 * L[:, 1:]) / safe1, 0.0)
+        meet_zero = np.where(steep, c / safe1, 0.0)
+        j, k = np.triu_indices(h, 1)
+        det = a1[:, j] * a2[:, k] - a2[:, j] * a1[:, k]
+        cross = np.where(det != 0, (c[:, j] * a2[:, k] - a2[:, j] * c[:, k]) / np.where(det != 0, det, 1.0), 0.0)
+    points = np.concatenate([np.zeros((N, 1)), U[:, None], meet_top, meet_zero, cross], axis=1)
+    points = np.sort(np.clip(np.nan_to_num(points), 0.0, U[:, None]), axis=1)  # (N, P)
+    sloped = a2 > 0
+    safe2 = np.where(sloped, a2, 1.0)
+    heights = (c[:, None, :] - a1[:, None, :] * points[:, :, None]) / safe2[:, None, :]  # (N, P, h)
+    f = np.clip(np.min(np.where(sloped[:, None, :], heights, np.inf), axis=2), 0.0, L[:, 1:])
+    return np.sum(0.5 * (f[:, 1:] + f[:, :-1]) * np.diff(points, axis=1), axis=1)
+
+
 def _two_sum(x: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``x + y`` as an unevaluated pair ``s + e`` (Knuth's TwoSum, exact)."""
     s = x + y
@@ -1217,6 +1247,8 @@ def polytope_volumes(
     c = np.asarray(c, dtype=float)
     L = np.asarray(L, dtype=float)
     N, h, n = a.shape
+    if n == 2 and np.all(a >= 0):
+        return _down_closed_areas(a, c, L)
     if n <= 3:
         return slice_volumes(a, c, L)
     X, owner, tight, sliced = _classified_vertices(a, c, L, resolved)

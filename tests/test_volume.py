@@ -21,7 +21,7 @@ import graspregion as gr
 from graspregion.contact import contact_batch
 from graspregion.hyperplanes import boundary_hyperplanes_batch
 from graspregion.polytope import solve_small, solve_small_det
-from graspregion.volume import failing_volumes, region_fill_fraction, region_volume, region_volumes
+from graspregion.volume import failing_volumes, polytope_volumes, region_fill_fraction, region_volume, region_volumes
 
 CASES = Path("/work/shared/cases")
 
@@ -188,6 +188,49 @@ def test_failing_sets_of_one_row_against_exact_rationals(n):
         above = exact_polytope_volume(box_rows + [[-x for x in row]], box_offsets + [Fraction(float(offset))])
         assert abs(down[k] * box[k] - float(below)) <= 1e-12 * box[k], (k, a, offset, L)
         assert abs(up[k] * box[k] - float(above)) <= 1e-12 * box[k], (k, a, offset, L)
+
+
+def test_down_closed_polygons_against_exact_rationals():
+    """The 2-D slices of 3-D failing sets have their own exact path (trapezoids on every
+    breakpoint); against exact rational arithmetic with up to 5 rows, rows parallel to an axis or
+    to each other, duplicated rows, negative offsets (empty) and rows that do not cut."""
+    rng = np.random.default_rng(7)
+    polygons = []
+    for trial in range(60):
+        h = 1 + trial % 5
+        a = rng.uniform(0.0, 1.0, (h, 2))
+        L = rng.uniform(0.5, 2.0, 2)
+        c = rng.uniform(0.05, 1.0, h) * (a @ L) * 1.1
+        kind = trial % 6
+        if kind == 1:
+            a[0, 1] = 0.0  # a bound on y_1 alone
+        elif kind == 2:
+            a[0, 0] = 0.0  # on y_2 alone
+        elif kind == 3 and h > 1:
+            a[1], c[1] = 2.0 * a[0], 2.0 * c[0] * 1.01  # parallel
+        elif kind == 4 and h > 1:
+            a[1], c[1] = a[0], c[0]  # duplicated
+        elif kind == 5:
+            c[0] = -0.1  # empty
+        polygons.append((a, c, L))
+    for h in range(1, 6):
+        group = [p for p in polygons if len(p[0]) == h]
+        a = np.array([p[0] for p in group])
+        c = np.array([p[1] for p in group])
+        L = np.array([p[2] for p in group])
+        areas = polytope_volumes(a, c, L)
+        for k, (rows, offsets, lengths) in enumerate(group):
+            A = [
+                [Fraction(-1), Fraction(0)],
+                [Fraction(0), Fraction(-1)],
+                [Fraction(1), Fraction(0)],
+                [Fraction(0), Fraction(1)],
+            ]
+            b = [Fraction(0), Fraction(0), Fraction(float(lengths[0])), Fraction(float(lengths[1]))]
+            A += [[Fraction(float(x)) for x in row] for row in rows]
+            b += [Fraction(float(x)) for x in offsets]
+            exact = float(exact_polytope_volume(A, b))
+            assert abs(areas[k] - exact) <= 1e-13 * float(np.prod(lengths)), (h, k, rows, offsets, lengths)
 
 
 def scipy_failing_volume(A, b, L, sign):
