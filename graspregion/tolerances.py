@@ -366,7 +366,9 @@ TOLERANCES: tuple[Tolerance, ...] = (
         TIE_RTOL,
         "the values compared",
         "a candidate box must beat the best so far by more than this (relative) to replace it; box corners "
-        "that cross by less than this (in units of the object's size) after a solve are rounding",
+        "that cross by less than this (in units of the object's size) after a solve are rounding; in "
+        "Region.pieces a slack within this of zero is rounding, and a piece with a slack between it and "
+        "max(IMPLICIT_RTOL, (2 + 2n)(2 sqrt(n) VERTEX_RTOL + TIE_RTOL)) is reduced the slow way (SVD ranks)",
     ),
     Tolerance(
         "ROUNDING_ATOL",

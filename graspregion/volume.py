@@ -366,7 +366,7 @@ def _implied(
     dual = lam * ck[..., None] + np.sum(L[..., None, :] * np.maximum(excess, 0.0), axis=-1)
     implied = dual.min(axis=-1) < cj - IMPLIED_RTOL
     same = np.max(np.abs(aj - ak), axis=-1) <= SAME_DIRECTION_ATOL
-    return implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL))
+    return np.asarray(implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL)))
 
 
 def _drop_implied_pairs(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -378,7 +378,7 @@ def _drop_implied_pairs(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArr
     # then implied by a kept one, whatever rounding does to the pairwise tests (a cycle of
     # mutual "implications" keeps all its rows). Implication is transitive, so a row beaten
     # through a chain is also beaten by the chain's unbeaten end.
-    unbeaten = ~beaten.any(axis=2)
+    unbeaten: NDArray[np.bool_] = ~np.any(beaten, axis=2)
     return ~np.any(beaten & unbeaten[:, None, :], axis=2)
 
 

@@ -291,6 +291,7 @@ def test_ctrl_c_exits_cleanly_and_leaves_no_partial_file(tmp_path):
             "2",
             "--limit",
             "100000",
+            "--pieces",  # minutes of work: without pieces the run now ends in about 5 s
             "--json",
             str(out),
         ],

@@ -954,8 +954,8 @@ def _start(problem: Path, out: Path, *extra: str) -> subprocess.Popen[str]:
 def test_a_signal_during_the_analysis_leaves_the_output_alone(tmp_path, signum, code, message):
     """SIGTERM (exit 143) and SIGINT (exit 130) in the middle of ``analyze --json PATH``."""
     problem, out = _long_analysis(tmp_path)
-    process = _start(problem, out)
-    time.sleep(3.0)  # past start-up and reading, into screening and regions (the run takes > 5 s)
+    process = _start(problem, out, "--limit", "100000", "--pieces")  # minutes; without pieces about 3 s
+    time.sleep(3.0)  # past start-up and reading, into screening and regions
     assert process.poll() is None, "the analysis ended before the signal: pick a longer problem"
     process.send_signal(signum)
     started = time.perf_counter()

@@ -8,6 +8,7 @@ same regions.
 
 import subprocess
 import sys
+from fractions import Fraction
 
 import numpy as np
 import oracles as o
@@ -43,6 +44,7 @@ import graspregion as gr
 from graspregion.cone import span_vectors
 from graspregion.hyperplanes import boundary_hyperplanes
 from graspregion.screening import SCREEN_TOL, equilibrium_margins
+from graspregion.tolerances import LP_RTOL, VERTEX_RTOL
 
 # ------------------------------------------------------------------------------ degenerate cases
 
@@ -807,6 +809,213 @@ def test_pieces_give_their_full_h_representation(paper):
             assert np.any(np.all(np.isclose(piece.defining_A_ub, row), axis=1)), piece.label
         assert piece.contains(piece.vertices).all()
         assert piece.tol == region.tol
+
+
+# ------------------------------------------------------------------------------ pieces, exactly
+# Every piece against exact rational vertex enumeration of its defining H-representation: every
+# n-subset of the rows solved in fractions (tests/oracles/exact.py), or, in 4 dimensions and where
+# it is installed, pycddlib's GMP rationals (the same answer, 10 times sooner). The vertices, and
+# that the kept rows cut out the same bounded polytope. The float data are taken as exact, with
+# every row loosened by LOOSEN_RTOL: where hyperplanes meet on the box's boundary, rounding the
+# data can leave a point piece empty by 1e-16 (the region is closed to within LENGTH_RTOL).
+LOOSEN_RTOL = 1e-13
+
+
+def _exact_vertices(A, b):
+    """``(k, n)`` floats: the vertices of the bounded ``{x : A x <= b}``, found in exact arithmetic."""
+    A_exact = [[Fraction(float(x)) for x in row] for row in A]
+    b_exact = [Fraction(float(x)) for x in b]
+    n = len(A_exact[0])
+    try:
+        import cdd.gmp as cdd_gmp
+    except ImportError:
+        cdd_gmp = None
+    if n >= 4 and cdd_gmp is not None:
+        rows = [[offset] + [-x for x in row] for row, offset in zip(A_exact, b_exact, strict=True)]
+        matrix = cdd_gmp.matrix_from_array(rows, rep_type=cdd_gmp.RepType.INEQUALITY)
+        generators = cdd_gmp.copy_generators(cdd_gmp.polyhedron_from_matrix(matrix)).array
+        assert all(row[0] == 1 for row in generators)  # vertices, no rays: bounded
+        points = [row[1:] for row in generators]
+    else:
+        from oracles.exact import exact_vertices
+
+        points, _ = exact_vertices(A_exact, b_exact)
+    return np.array([[float(x) for x in point] for point in points], dtype=float).reshape(-1, n)
+
+
+def _assert_same_points(ours, exact, tol, label):
+    """Every point of each set within ``tol`` of one of the other (max norm); ours distinct."""
+    assert len(ours) and len(exact), (label, ours, exact)
+    gaps = np.max(np.abs(ours[:, None, :] - exact[None, :, :]), axis=2)
+    assert gaps.min(axis=0).max() <= tol and gaps.min(axis=1).max() <= tol, (label, ours, exact)
+    apart = np.max(np.abs(ours[:, None, :] - ours[None, :, :]), axis=2) + np.eye(len(ours)) * tol
+    assert apart.min() > tol / 2, (label, ours)
+
+
+def _near_hull(point, vertices, tol):
+    """Whether ``point`` is within ``tol`` of the convex hull of ``vertices``.
+
+    Non-negative least squares for ``vertices^T lambda = point`` with ``sum lambda = 1`` as a
+    heavily weighted extra row (an LP at this tolerance is refused by HiGHS's own).
+    """
+    from scipy.optimize import nnls
+
+    weight = 1e6 * max(1.0, float(np.abs(vertices).max()))
+    M = np.vstack([vertices.T, weight * np.ones(len(vertices))])
+    coefficients, _ = nnls(M, np.concatenate([point, [weight]]))
+    return bool(np.max(np.abs(vertices.T @ coefficients - point)) <= tol and abs(coefficients.sum() - 1) <= 1e-9)
+
+
+def _rank(points, tol):
+    """Affine dimension of the points (-1 for none), to within ``tol``."""
+    if len(points) <= 1:
+        return len(points) - 1
+    return int(np.linalg.matrix_rank(points - points.mean(axis=0), tol=tol * np.sqrt(len(points))))
+
+
+def _bounded(A):
+    """Whether ``{x : A x <= b}`` is bounded: some lambda >= 1 has A^T lambda = 0, and A has rank n (Stiemke)."""
+    from scipy.optimize import linprog
+
+    if np.linalg.matrix_rank(A) < A.shape[1]:
+        return False
+    result = linprog(np.zeros(len(A)), A_eq=A.T, b_eq=np.zeros(A.shape[1]), bounds=(1, None), method="highs")
+    return result.status == 0
+
+
+def _piece_rows(region, q, r, side):
+    """The defining rows of V_qr^side from their definition (eq. 22-23), unit normals, and the box."""
+    norms = np.linalg.norm(region.moment_A, axis=0)
+    a, c = region.moment_A / norms, region.moment_b / norms
+    n = region.fingers
+    sign = 1.0 if side == 1 else -1.0
+    A = np.vstack([-sign * a[:, q], sign * a[:, r], -np.eye(n), np.eye(n)])
+    b = np.concatenate([[sign * c[q], -sign * c[r]], np.zeros(n), region.lengths])
+    return A, b
+
+
+def _check_pieces_exactly(region, loosen_rtol=LOOSEN_RTOL, strict=True):
+    """Each piece against exact enumeration; ``strict=False`` where tolerances decide (nearly parallel hyperplanes).
+
+    Then only what the tolerances promise is checked, on the data as they are (loosening moves
+    vertices along slivers between nearly parallel rows by as much as it divided by their angle):
+    every exact vertex is within reach of the piece (of the convex hull of its vertices; along
+    such a sliver, positions are only defined to VERTEX_RTOL divided by the angle), every vertex
+    given meets the rows within VERTEX_RTOL, and the kept rows admit no point more than LP_RTOL
+    outside the defining ones (Polytope.A_ub).
+    """
+    scale = region.scale
+    tol = 2 * VERTEX_RTOL * scale  # snapped to the box within VERTEX_RTOL
+    loosen = loosen_rtol * scale if strict else 0.0
+    pieces = region.pieces
+    for piece in pieces:
+        A, b = piece.defining_A_ub, piece.defining_b_ub
+        exact = _exact_vertices(A, b + loosen)
+        if strict:
+            _assert_same_points(piece.vertices, exact, tol, piece.label)
+        else:
+            assert all(_near_hull(point, piece.vertices, tol) for point in exact), (piece.label, piece.vertices, exact)
+            assert np.all(piece.vertices @ A.T <= b + VERTEX_RTOL * scale), piece.label
+        # The kept rows are defining rows (to rounding: the LP reduction normalises them again), bound
+        # a polytope, and that polytope has the same vertices.
+        for row, offset in zip(piece.A_ub, piece.b_ub, strict=True):
+            same = np.all(np.abs(A - row) <= 1e-12, axis=1)
+            assert np.any(same & (np.abs(b - offset) <= 1e-12 * scale)), piece.label
+        assert _bounded(piece.A_ub), piece.label
+        kept = _exact_vertices(piece.A_ub, piece.b_ub + loosen)
+        if strict:
+            _assert_same_points(piece.vertices, kept, tol, piece.label)
+            # Irredundant: a kept row not tight at every vertex is tight on a facet (rank dim - 1).
+            dim = _rank(exact, tol)
+            for row, offset in zip(piece.A_ub, piece.b_ub, strict=True):
+                on = np.abs(exact @ row - offset) <= tol
+                assert on.all() or _rank(exact[on], tol) == dim - 1, (piece.label, row, offset)
+        else:
+            assert np.all(kept @ A.T <= b + 2 * LP_RTOL * scale), piece.label
+    # No piece is missing: each left-out side of a pair of distinct hyperplanes is empty, loosened too.
+    unit = np.vstack([region.moment_A, region.moment_b]) / np.linalg.norm(region.moment_A, axis=0)
+    J = unit.shape[1]
+    distinct = all(np.max(np.abs(unit[:, i] - unit[:, j])) > 1e-6 for i in range(J) for j in range(i))
+    if distinct and J >= 2:
+        labels = {(p.q, p.r, p.side) for p in pieces}
+        for q in range(J):
+            for r in range(q + 1, J):
+                for side in (1, 2):
+                    if (q, r, side) not in labels:
+                        A, b = _piece_rows(region, q, r, side)
+                        assert not len(_exact_vertices(A, b + loosen)), (q, r, side)
+    return pieces
+
+
+def _star(seed, sides):
+    return gr.Polygon(random_polygon(np.random.default_rng(seed), sides, radius=3.0))
+
+
+@pytest.mark.parametrize(
+    ("name", "fingers", "mu", "count"),
+    [("paper", 3, 0.5, None), ("paper", 3, 0.0, None), ("paper", 4, 0.5, 1), ("star", 3, 0.5, 3), ("star", 4, 0.4, 1)],
+)
+def test_pieces_match_exact_vertex_enumeration(name, fingers, mu, count):
+    polygon = gr.Polygon(PAPER_VERTICES) if name == "paper" else _star(11, 7)
+    candidates = gr.analyze(polygon, fingers, mu).candidates
+    if fingers == 4 and name == "paper":
+        candidates = [gr.analyze(polygon, 4, mu).candidate((0, 1, 2, 3))]
+    checked = 0
+    for candidate in candidates[: count or len(candidates)]:
+        checked += len(_check_pieces_exactly(candidate.region))
+    assert checked >= (1 if mu == 0 else 10)
+
+
+@pytest.mark.parametrize("case", ["nearly parallel", "nudged"])
+def test_near_degenerate_pieces_match_exact_vertex_enumeration(case, paper, monkeypatch):
+    """Hyperplanes within 1e-12 of box corners, or nearly parallel (mu = 1e-4): slacks near the tolerances.
+
+    Such pieces go the slow way (affine ranks, then _reproduces and the LP reduction). Nudged by
+    1e-12, a point piece is 3e-12 outside in exact arithmetic (within VERTEX_RTOL, so it is one):
+    the reference loosens by 1e-10, and the vertices must match. Between nearly parallel
+    hyperplanes a point piece 1e-9 outside is, loosened, a sliver 0.4 long: there no vertex may be
+    missing, and those given must be within the tolerances.
+    """
+    import graspregion.region as region_module
+
+    slow = []
+    by_rank = region_module._pieces_by_rank
+
+    def counted(*args):
+        slow.append(len(args[4]))
+        return by_rank(*args)
+
+    monkeypatch.setattr(region_module, "_pieces_by_rank", counted)
+    if case == "nudged":
+        nudged = gr.Polygon(np.asarray(PAPER_VERTICES) * (1 + 1e-12 * np.arange(1, 9).reshape(4, 2)))
+        for candidate in gr.analyze(nudged, 3, 0.5).candidates:
+            _check_pieces_exactly(candidate.region, 1e-10)
+    else:
+        for polygon, mu in ((paper, 1e-4), (_star(3, 8), 1e-4), (_star(5, 7), 1e-3)):
+            for candidate in gr.analyze(polygon, 3, mu).candidates[:2]:
+                _check_pieces_exactly(candidate.region, strict=False)
+    assert sum(slow) > 0  # the test reaches the slow way
+
+
+def test_pieces_by_either_way_agree(paper):
+    """The clear-cut batch and the rank-based reduction (each piece checked by _reproduces) give the same pieces."""
+    import graspregion.region as region_module
+
+    for fingers, edges in ((3, (0, 1, 3)), (4, (0, 1, 2, 3))):
+        region = gr.analyze(paper, fingers, 0.5).candidate(edges).region
+        distinct = region._distinct_hyperplanes()
+        q, r = np.triu_indices(len(distinct), 1)
+        q, r, side = np.repeat(distinct[q], 2), np.repeat(distinct[r], 2), np.tile([1, 2], len(q))
+        args = (region._unit_A, region._unit_b, region.lengths, region.scale)
+        slow = region_module._pieces_by_rank(*args, q, r, side, np.arange(len(q))).pieces(region.scale)
+        fast = region.pieces
+        assert [p.label for p in fast] == [p.label for _, p in slow]
+        for p, (_, s) in zip(fast, slow, strict=True):
+            np.testing.assert_allclose(p.vertices, s.vertices, rtol=0, atol=1e-12 * region.scale)
+            np.testing.assert_array_equal(p.A_ub, s.A_ub)
+            np.testing.assert_array_equal(p.b_ub, s.b_ub)
+            np.testing.assert_array_equal(p.defining_A_ub, s.defining_A_ub)
+            assert not p.vertices.flags.writeable and not p.A_ub.flags.writeable
 
 
 # ------------------------------------------------------------------------------ deprecated names
