@@ -296,8 +296,9 @@ class Region:
     def volume(self) -> float:
         """Exact ``n``-dimensional measure of ``V_l`` (eq. 24): box minus the failing sets.
 
-        The failing sets' volumes come from exact vertex enumeration and slicing or a
-        triangulation in units of the object's size (:mod:`graspregion.volume`), whatever the
+        The failing sets' volumes come from a clipping of the unit cube (up to 4 edges; certified,
+        with the enumeration as fallback) or exact vertex enumeration and slicing or a
+        triangulation, in units of the object's size (:mod:`graspregion.volume`), whatever the
         :attr:`reduction`; no convex-hull code and no sampling.
 
         Raises

@@ -28,6 +28,11 @@ __all__ = [
     "INCIDENCE_CLEAR_RTOL",
     "INCIDENCE_TIGHT_RTOL",
     "NARROW_SINE",
+    "CLIP_PUSH_RTOL",
+    "CLIP_CONDITION_MAX",
+    "CLIP_TYPE_CHANGE_MAX",
+    "LAWRENCE_ERROR_RTOL",
+    "IMPLIED_UNIT_RTOL",
     "HEIGHT_RTOL",
     "IMPLIED_RTOL",
     "CLOSURE_MARGIN_RTOL",
@@ -79,6 +84,11 @@ HEIGHT_RTOL = 1e-6
 INCIDENCE_CLEAR_RTOL = 1e-9
 INCIDENCE_TIGHT_RTOL = 1e-12
 NARROW_SINE = 1e-4
+CLIP_PUSH_RTOL = 1e-11
+CLIP_CONDITION_MAX = 1e5
+CLIP_TYPE_CHANGE_MAX = 1e-7
+LAWRENCE_ERROR_RTOL = 1e-13
+IMPLIED_UNIT_RTOL = 1e-12
 CONDITION_MAX = 1e10
 EXACT_SYSTEMS_MAX = 1e6
 SYSTEM_CUT_RTOL = 1e-12
@@ -249,6 +259,41 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "a failing set with two constraint normals at a sine below this is narrow: there distinct vertices lie "
         "~1e-16 off each other's constraints (small mu), and every slack below INCIDENCE_CLEAR_RTOL is decided "
         "in rational arithmetic",
+    ),
+    Tolerance(
+        "CLIP_PUSH_RTOL",
+        CLIP_PUSH_RTOL,
+        "(unit-cube coordinates)",
+        "one region's volume with 4 fingers: rows are pushed out by this times (1 + w_j), w_j distinct in [0, 1), "
+        "so that degenerate vertices split before the cube is clipped; the volume is then evaluated back at the "
+        "data (Lawrence's formula, a polynomial in the push)",
+    ),
+    Tolerance(
+        "CLIP_CONDITION_MAX",
+        CLIP_CONDITION_MAX,
+        "(a norm of an inverse)",
+        "largest ||A_v^-1||_F of a vertex system the clipping certificate accepts (beyond: the enumeration)",
+    ),
+    Tolerance(
+        "CLIP_TYPE_CHANGE_MAX",
+        CLIP_TYPE_CHANGE_MAX,
+        "(unit-cube coordinates)",
+        "largest condition times the move from the pushed to the data's vertex for which a change of the "
+        "polytope's combinatorics between them is too small to matter; beyond it, checked",
+    ),
+    Tolerance(
+        "LAWRENCE_ERROR_RTOL",
+        LAWRENCE_ERROR_RTOL,
+        "(a fraction of the box)",
+        "largest first-order rounding bound of the Lawrence sum accepted for one region's 4-finger volume; "
+        "a larger one tries other push weights, then the enumeration",
+    ),
+    Tolerance(
+        "IMPLIED_UNIT_RTOL",
+        IMPLIED_UNIT_RTOL,
+        "(unit-cube coordinates)",
+        "one region's volume: a row is implied by the pivot row when its maximum over the pivot's part of the "
+        "unit cube is below its offset by this (IMPLIED_RTOL's counterpart, far above the maximum's rounding)",
     ),
     Tolerance(
         "CONDITION_MAX",

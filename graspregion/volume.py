@@ -37,6 +37,14 @@ down-closed: non-empty exactly when every ``c_j >= 0``, and then the corner ``0`
    one, a slack within ``INCIDENCE_TIGHT_RTOL`` is rounding (a vertex where more than ``n``
    constraints meet, split into a cluster ~1e-16 wide: one vertex again).
 
+4. *One region* (:func:`region_fill_fraction`, ``Region.volume``): with 2 or 3 edges the unit
+   cube's oriented boundary is clipped by the rows (each cut point shared by its two faces, so the
+   boundary stays closed whatever a rounded sign decides) and the signed volume taken; with 4, a
+   plain-float clipping of the cube with the rows pushed out by ``CLIP_PUSH_RTOL`` so that
+   degenerate vertices split, certified vertex by vertex, and Lawrence's formula evaluated back at
+   the data. Anything the certificate cannot vouch for (narrow failing sets at small ``mu``,
+   ill-conditioned vertices) goes through the enumeration above.
+
 No convex-hull code is called (no Qhull failure on flat sets) and nothing is sampled. Everything
 is computed in units of the object's size, so the answer is the same at every scale; only the
 final volume multiplies by ``prod(L)``.
@@ -68,12 +76,17 @@ from numpy.typing import ArrayLike, NDArray
 from .exceptions import InvalidInput
 from .polytope import BoxVertices, box_systems, solve_small_det
 from .tolerances import (
+    CLIP_CONDITION_MAX,
+    CLIP_PUSH_RTOL,
+    CLIP_TYPE_CHANGE_MAX,
     CONDITION_MAX,
     EXACT_SYSTEMS_MAX,
     HEIGHT_RTOL,
     IMPLIED_RTOL,
+    IMPLIED_UNIT_RTOL,
     INCIDENCE_CLEAR_RTOL,
     INCIDENCE_TIGHT_RTOL,
+    LAWRENCE_ERROR_RTOL,
     NARROW_SINE,
     REFINE_CONDITION,
     SAME_DIRECTION_ATOL,
@@ -1281,11 +1294,14 @@ def representable_box_volume(lengths: ArrayLike, scale: float) -> float:
 def region_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: float) -> float:
     """Exact ``volume / prod(L)`` of one region: the fast path for ``Region.fill_fraction``.
 
-    The same computation as :func:`region_volumes` (same pruning, vertices and slicing or
-    triangulation), arranged for one candidate: both failing sets go through the enumeration
-    together, padded to one number of rows (a padding row ``0 . y <= 1`` is never active and
-    makes its systems singular), and the implied-row test runs only when there are enough rows to
-    pay for it. Everything is in units of ``scale``, so the answer does not depend on it.
+    With 2 to 4 edges the failing sets are clipped out of the unit cube in plain floats
+    (:func:`_clipped_fill_fraction`): with 2 or 3 their oriented boundaries, exact to rounding by
+    construction; with 4 a polytope whose vertices and volume (Lawrence's formula, with a bound on
+    its rounding) are then certified. What the certificate cannot vouch for (narrow failing sets at
+    small ``mu``, ill-conditioned vertices), and more edges, go through the enumeration of
+    :func:`region_volumes` (same pruning, vertices and slicing or triangulation, arranged for one
+    candidate). Both are exact to rounding, in units in which the answer does not depend on
+    ``scale``.
 
     Parameters
     ----------
@@ -1304,6 +1320,21 @@ def region_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: 
     ------
     ValueError
         When ``A`` has entries of both signs.
+    """
+    fraction = _clipped_fill_fraction(A, b, lengths)
+    if fraction is not None:
+        return fraction
+    return _enumerated_fill_fraction(A, b, lengths, scale)
+
+
+def _enumerated_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: float) -> float:
+    """:func:`region_fill_fraction` by the enumeration of :func:`region_volumes`, for one candidate.
+
+    The same pruning, vertices and slicing or triangulation, arranged for one candidate: both
+    failing sets go through the enumeration together, padded to one number of rows (a padding row
+    ``0 . y <= 1`` is never active and makes its systems singular), and the implied-row test runs
+    only when there are enough rows to pay for it. Everything is in units of ``scale``, so the
+    answer does not depend on it.
     """
     A = np.asarray(A, dtype=float)
     n, J = A.shape
@@ -1476,3 +1507,622 @@ def _lean_down_closed_volumes(
     )
     area = np.sum(step * lengths(rem), axis=-1)  # (N, S, 2)
     return np.sum(width * np.sum(weights * area, axis=-1), axis=1)
+
+
+# ---------------------------------------------------------------------------- certified clipping
+# One region at a time, plain floats beat numpy's call overhead on sets this small. Floats decide
+# on which side of a row each vertex lies, and cannot always tell (issue 11); what they decide
+# must not matter. In 2 and 3 dimensions the clipping keeps the set's oriented boundary (faces as
+# vertex cycles, each cut edge's new vertex shared by its two faces, the cap chained from the cut
+# edges), so it stays a closed surface whatever the signs, and whatever a sign or an interpolation
+# gets wrong lies within rounding of the cutting row: the signed volume is exact to rounding (no
+# tolerance, no certificate). In 4 dimensions the clipping only proposes a polytope (keyed by
+# constraints, cheaper than a boundary of 3-D faces) and a certificate, one batch of array
+# operations for both failing sets, proves it is the failing set's: every proposed vertex is
+# within its conditioning of the vertex of its own constraints, which clears every other
+# constraint; each of its edges leads to another proposed vertex, so (the graph of a polytope
+# being connected) none is missing. Its rows are first pushed out by ~1e-11 (by different
+# amounts), which makes the polytope simple and splits a vertex where more than ``n`` constraints
+# of the data meet into a cluster the certificate can tell apart; the volume is evaluated back at
+# the data's rows by Lawrence's formula (a polynomial in the push). What the certificate cannot
+# vouch for (narrow failing sets at small ``mu``, ill-conditioned vertices) returns None, for the
+# enumeration.
+
+#: Numbers of edges whose regions are clipped (with more edges: the enumeration).
+_CLIPPED_DIMENSIONS = (2, 3, 4)
+#: Rows are pushed out by ``CLIP_PUSH_RTOL * (1 + w_j)`` (``w_j`` in ``[0, 1)``, distinct) before
+#: clipping (the certificate needs the pushed polytope's vertices ``>> rounding * condition`` apart,
+#: and the push small enough for the polynomial back to the data to be short); the ``w_j`` are
+#: ``j * g mod 1`` (``j = 1, 2, ...``), for one of these ``g``, and the other when the first leaves
+#: a degenerate vertex of the data unsplit.
+_CLIP_PUSH_STEPS = ((math.sqrt(5.0) - 1.0) / 2.0, math.sqrt(2.0) - 1.0)
+#: Generic directions tried in Lawrence's formula (the one with the smallest bound is used).
+_LAWRENCE_DIRECTIONS = 12
+#: Vertex budget of one clipping (beyond: the enumeration).
+_CLIP_VERTICES_MAX = 4000
+#: Up to this many hyperplanes the rows are made in plain floats (beyond: arrays are faster).
+_PLAIN_ROWS_MAX = 6
+#: The unit roundoff of a float.
+_UNIT_ROUNDOFF = 2.0**-53
+#: Two-point Gauss-Legendre nodes on [0, 1] (weights 1/2).
+_GAUSS_2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
+
+#: Rows of a failing set in unit-cube coordinates: unit normal ``a >= 0`` and offset ``c >= 0``.
+_Rows = list[tuple[tuple[float, ...], float]]
+#: The same with ``a . (1, ..., 1)``, the most the row's left side takes in the cube.
+_CubeRows = list[tuple[tuple[float, ...], float, float]]
+
+
+class _Uncertified(Exception):
+    """A clipping, or its volume, that the certificate cannot vouch for (other pushes may do)."""
+
+
+class _IllConditioned(_Uncertified):
+    """A vertex system too ill-conditioned for the certificate, whatever the push."""
+
+
+def _clipped_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike) -> float | None:
+    """:func:`region_fill_fraction` by clipping, or None where it defers to the enumeration.
+
+    In coordinates ``z = l / L`` (and ``z = 1 - l / L`` for ``{s g >= 0}``) both failing sets are
+    ``{z in [0, 1]^n : a_j . z <= c_j}`` with unit ``a_j >= 0``, and their volumes are fractions of
+    the box. Rows implied by the pivot are dropped; a set of one row in up to 3 dimensions has a
+    closed form (:func:`_one_row_fraction`), the others are clipped: in 2 and 3 dimensions exactly
+    (:func:`_clipped_area`, :func:`_clipped_volume`), in 4 certified (:func:`_clip_cube`,
+    :func:`_certified_volumes`).
+    """
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 2:
+        return None
+    n, J = A.shape
+    if n not in _CLIPPED_DIMENSIONS or J == 0:
+        return None
+    both = _unit_cube_rows(A, b, lengths)
+    if both is None:
+        return None
+    down, up = both
+    failing = 0.0
+    clipped: list[_Rows] = []
+    for rows in (down, up):
+        if min([c for _, c, _ in rows]) < 0.0:
+            continue  # empty
+        cutting = [row for row in rows if row[1] < row[2]]
+        if not cutting:
+            return 0.0  # every placement fails
+        if len(cutting) > 1 and n <= 3:
+            cutting = _without_implied(cutting)  # for the closed form
+        if len(cutting) == 1 and n <= 3:
+            a, c, _ = cutting[0]
+            failing += _one_row_fraction(sorted(a), c)
+            continue
+        deepest: dict[tuple[float, ...], float] = {}  # rows of one normal: the smallest offset
+        for a, c, _ in cutting:
+            if c < deepest.get(a, math.inf):
+                deepest[a] = c
+        ordered = sorted(deepest.items(), key=lambda row: row[1])  # deep cuts first
+        if n == 2:
+            failing += _clipped_area(ordered)
+        elif n == 3:
+            try:
+                failing += _clipped_volume(ordered)
+            except _Uncertified:
+                return None
+        else:
+            clipped.append(ordered)
+    for step in _CLIP_PUSH_STEPS if clipped else (0.0,):
+        try:
+            sets = [(rows, *_clip_cube(rows, n, step)) for rows in clipped]
+            total = failing + (float(_certified_volumes(sets, n).sum()) if sets else 0.0)
+        except _IllConditioned:
+            return None
+        except _Uncertified:
+            continue
+        fraction = 1.0 - total
+        return 0.0 if fraction <= VOLUME_ZERO_RTOL else fraction
+    return None
+
+
+def _unit_cube_rows(A: NDArray[np.float64], b: ArrayLike, lengths: ArrayLike) -> tuple[_CubeRows, _CubeRows] | None:
+    """Both failing sets' rows ``(a, c, a . 1)`` in unit-cube coordinates, or None (non-finite data, zero rows).
+
+    ``{s g < 0} = {a . z < -sb}``; ``{s g > 0}`` is, in ``z -> 1 - z``, ``{a . z < a . 1 + sb}``, with
+    ``a = s A_j * L / |s A_j * L|`` and ``sb = s b_j / |s A_j * L|``. Plain floats for a few rows,
+    arrays for more (the same operations, the same numbers).
+
+    Raises
+    ------
+    ValueError
+        When ``A`` has entries of both signs.
+    """
+    n, J = A.shape
+    if J <= _PLAIN_ROWS_MAX:
+        columns = A.T.tolist()
+        L = np.asarray(lengths, dtype=float).ravel().tolist()
+        offsets = np.asarray(b, dtype=float).ravel().tolist()
+        if len(L) != n or len(offsets) != J:
+            return None
+        biggest = max([max(map(abs, column)) for column in columns])
+        if not (math.isfinite(biggest) and all(map(math.isfinite, L)) and all(map(math.isfinite, offsets))):
+            return None
+        s = -1.0 if sum(map(sum, columns)) < 0.0 else 1.0
+        down: _CubeRows = []
+        up: _CubeRows = []
+        for column, offset in zip(columns, offsets, strict=True):
+            row = [s * x for x in column]
+            if min(row) < -SIGN_RTOL * biggest:
+                raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+            row = [x * length if x > 0.0 else 0.0 for x, length in zip(row, L, strict=True)]
+            norm = math.sqrt(sum([x * x for x in row]))
+            if not norm > 0.0:
+                return None
+            a = tuple([x / norm for x in row])
+            reach = sum(a)
+            sb = s * offset / norm
+            down.append((a, -sb, reach))
+            up.append((a, reach + sb, reach))
+        return down, up
+    L_ = np.asarray(lengths, dtype=float).ravel()
+    b_ = np.asarray(b, dtype=float).ravel()
+    if (
+        L_.shape != (n,)
+        or b_.shape != (J,)
+        or not (np.isfinite(A).all() and np.isfinite(L_).all() and np.isfinite(b_).all())
+    ):
+        return None
+    s = -1.0 if A.sum() < 0.0 else 1.0
+    rows_ = A.T * s
+    if rows_.min() < -SIGN_RTOL * np.abs(rows_).max():
+        raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+    rows_ = np.maximum(rows_, 0.0) * L_
+    norms = np.sqrt(np.einsum("jn,jn->j", rows_, rows_))
+    if not norms.min() > 0.0:
+        return None
+    rows_ /= norms[:, None]
+    reaches = rows_.sum(axis=1)
+    sb_ = s * b_ / norms
+    normals = list(map(tuple, rows_.tolist()))
+    reach_list = reaches.tolist()
+    return (
+        list(zip(normals, (-sb_).tolist(), reach_list, strict=True)),
+        list(zip(normals, (reaches + sb_).tolist(), reach_list, strict=True)),
+    )
+
+
+def _without_implied(rows: _CubeRows) -> _CubeRows:
+    """The rows ``(a, c, a . 1)`` not implied by the pivot, the row leaving the least of the diagonal.
+
+    Row ``j`` goes when ``max{a_j . z : z in [0, 1]^n, a_k . z <= c_k}`` (a fractional knapsack,
+    filled greedily by ``a_ji / a_ki``) is below ``c_j`` by ``IMPLIED_UNIT_RTOL``: it cuts nothing.
+    """
+    pivot = min(rows, key=lambda row: row[1] / row[2])
+    ak, ck, _ = pivot
+    free = [i for i, x in enumerate(ak) if x <= 0.0]
+    kept = [pivot]
+    for row in rows:
+        if row is pivot:
+            continue
+        aj, cj, _ = row
+        best = sum([aj[i] for i in free])
+        room = ck
+        for ratio, i in sorted([(aj[i] / ak[i], i) for i in range(len(ak)) if ak[i] > 0.0], reverse=True):
+            if ratio <= 0.0 or room <= 0.0:
+                break
+            take = min(1.0, room / ak[i])
+            best += take * aj[i]
+            room -= take * ak[i]
+        if not best < cj - IMPLIED_UNIT_RTOL:
+            kept.append(row)
+    return kept
+
+
+def _square_fraction(w1: float, w2: float, c: float) -> float:
+    """Area of ``{u in [0, 1]^2 : w1 u1 + w2 u2 <= c}`` for ``0 <= w1 <= w2`` (:func:`_unit_square_fraction`)."""
+    if w1 > 0.0:
+        p = min(max((c - w2) / w1, 0.0), 1.0)
+        q = min(max(c / w1, 0.0), 1.0)
+        return p + (q - p) * min(max((c - 0.5 * w1 * (p + q)) / w2, 0.0), 1.0)
+    if w2 > 0.0:
+        return min(max(c / w2, 0.0), 1.0)
+    return 1.0 if c >= 0.0 else 0.0
+
+
+def _one_row_fraction(w: list[float], c: float) -> float:
+    """``vol{u in [0, 1]^n : w . u <= c}`` for sorted ``w >= 0``, ``n`` = 2 or 3 (:func:`_unit_box_fraction`).
+
+    In 3 dimensions the area over ``u_3 = t`` is quadratic between the breakpoints where
+    ``c - w_3 t`` is a subset sum of ``w_1, w_2``: two Gauss-Legendre nodes per segment are exact,
+    and every term is nonnegative (no inclusion-exclusion).
+    """
+    if len(w) == 2:
+        return _square_fraction(w[0], w[1], c)
+    w1, w2, w3 = w
+    points = sorted([0.0, 1.0] + [min(max((c - s) / w3, 0.0), 1.0) for s in (0.0, w1, w2, w1 + w2)])
+    g1, g2 = _GAUSS_2
+    total = 0.0
+    for lo, hi in itertools.pairwise(points):
+        width = hi - lo
+        if width > 0.0:
+            first = _square_fraction(w1, w2, c - w3 * (lo + g1 * width))
+            total += 0.5 * width * (first + _square_fraction(w1, w2, c - w3 * (lo + g2 * width)))
+    return total
+
+
+def _clipped_area(rows: _Rows) -> float:
+    """``area{z in [0, 1]^2 : a_j . z <= c_j}`` by clipping the square's counterclockwise boundary.
+
+    Each row keeps the vertices on its side and puts one new vertex on each edge it crosses; the
+    area is the shoelace sum. Whatever a rounded sign decides moves the boundary only within
+    rounding of the row, so the area is exact to rounding.
+    """
+    polygon = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+    for (a0, a1), c in rows:
+        slacks = [a0 * p + a1 * q - c for p, q in polygon]
+        if max(slacks) <= 0.0:
+            continue
+        clipped = []
+        previous, sp = polygon[-1], slacks[-1]
+        for point, sv in zip(polygon, slacks, strict=True):
+            if (sp > 0.0) != (sv > 0.0):
+                t = sp / (sp - sv)
+                clipped.append((previous[0] + t * (point[0] - previous[0]), previous[1] + t * (point[1] - previous[1])))
+            if sv <= 0.0:
+                clipped.append(point)
+            previous, sp = point, sv
+        if not clipped:
+            return 0.0
+        polygon = clipped
+    total = 0.0
+    x0, y0 = polygon[-1]
+    for x1, y1 in polygon:
+        total += x0 * y1 - x1 * y0
+        x0, y0 = x1, y1
+    return 0.5 * total
+
+
+#: The unit cube's vertices (``x + 2 y + 4 z``) and faces, each a counterclockwise cycle seen from
+#: outside, labelled by its constraint (``z_i >= 0``: ``i``, ``z_i <= 1``: ``3 + i``).
+_CUBE_VERTICES = tuple((float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1)) for c in range(8))
+_CUBE_FACES = (
+    (0, (0, 4, 6, 2)),
+    (3, (1, 3, 7, 5)),
+    (1, (0, 1, 5, 4)),
+    (4, (2, 6, 7, 3)),
+    (2, (0, 2, 3, 1)),
+    (5, (4, 5, 7, 6)),
+)
+
+
+def _clipped_volume(rows: _Rows) -> float:
+    """``vol{z in [0, 1]^3 : a_j . z <= c_j}`` by clipping the cube's oriented boundary.
+
+    Each row classifies every vertex once by the sign of its slack; every face keeps its vertices
+    on the row's side and, on each edge it crosses, the edge's new vertex (shared with the other
+    face of that edge). A face's cut leaves it on an exit and resumes on an entry; the cap runs
+    each entry to its exit, so every point is entered and left once and the caps close into
+    cycles: the boundary stays closed and oriented whatever the signs were. Anything a rounded
+    sign or interpolation gets wrong lies within rounding of that row, so the signed volume
+    ``sum det(p, q, r) / 6`` over the faces' fans (faces through the corner 0 add nothing) is exact
+    to rounding, however narrow the set.
+
+    Raises
+    ------
+    _Uncertified
+        Beyond ``_CLIP_VERTICES_MAX`` vertices (or if a cap did not close).
+    """
+    X = list(_CUBE_VERTICES)
+    faces: list[tuple[int, tuple[int, ...]]] = list(_CUBE_FACES)
+    alive = list(range(8))
+    for label, ((a0, a1, a2), c) in enumerate(rows, start=6):
+        slack = {}
+        for v in alive:
+            x, y, z = X[v]
+            slack[v] = a0 * x + a1 * y + a2 * z - c
+        if max(slack.values()) <= 0.0:
+            continue
+        cut: dict[tuple[int, int], int] = {}
+        kept: list[tuple[int, tuple[int, ...]]] = []
+        cap: dict[int, int] = {}
+        for face, cycle in faces:
+            outside = [slack[v] > 0.0 for v in cycle]
+            if not any(outside):
+                kept.append((face, cycle))
+                continue
+            if all(outside):
+                continue
+            clipped: list[int] = []
+            exits = []
+            previous = cycle[-1]
+            sp = slack[previous]
+            for v in cycle:
+                sv = slack[v]
+                if (sp > 0.0) != (sv > 0.0):
+                    key = (previous, v) if previous < v else (v, previous)
+                    w = cut.get(key)
+                    if w is None:
+                        t = sp / (sp - sv)
+                        xp, xv = X[previous], X[v]
+                        w = len(X)
+                        X.append(
+                            (xp[0] + t * (xv[0] - xp[0]), xp[1] + t * (xv[1] - xp[1]), xp[2] + t * (xv[2] - xp[2]))
+                        )
+                        cut[key] = w
+                    if sv > 0.0:
+                        exits.append(len(clipped))
+                    clipped.append(w)
+                if sv <= 0.0:
+                    clipped.append(v)
+                previous, sp = v, sv
+            for i in exits:
+                cap[clipped[(i + 1) % len(clipped)]] = clipped[i]  # from the next entry back to this exit
+            kept.append((face, tuple(clipped)))
+        if not kept:
+            return 0.0
+        while cap:
+            start, following = cap.popitem()
+            ring = [start]
+            while following != start:
+                ring.append(following)
+                following = cap.pop(following, -1)
+                if following < 0:
+                    raise _Uncertified  # cannot happen: every cut point is entered and left once
+            kept.append((label, tuple(ring)))
+        faces = kept
+        alive = [v for v in alive if slack[v] <= 0.0] + list(cut.values())
+        if len(X) > _CLIP_VERTICES_MAX:
+            raise _Uncertified
+    total = 0.0
+    for face, cycle in faces:
+        if face < 3:
+            continue  # on z_i = 0, through the corner
+        p = X[cycle[0]]
+        q = X[cycle[1]]
+        for v in cycle[2:]:
+            r = X[v]
+            total += (
+                p[0] * (q[1] * r[2] - q[2] * r[1])
+                - p[1] * (q[0] * r[2] - q[2] * r[0])
+                + p[2] * (q[0] * r[1] - q[1] * r[0])
+            )
+            q = r
+    return total / 6.0
+
+
+@cache
+def _unit_cube(
+    n: int,
+) -> tuple[
+    tuple[tuple[float, ...], ...], tuple[int, ...], tuple[tuple[int, ...], ...], tuple[tuple[int, tuple[int, int]], ...]
+]:
+    """The unit cube as a simple polytope: vertices, constraint masks, constraints and edges.
+
+    Constraint ``i`` is ``z_i >= 0``, ``n + i`` is ``z_i <= 1``. An edge is keyed by the mask of its
+    ``n - 1`` constraints and holds its two vertices.
+    """
+    X, masks, tight = [], [], []
+    for corner in range(1 << n):
+        X.append(tuple(float((corner >> i) & 1) for i in range(n)))
+        constraints = tuple(i + n * ((corner >> i) & 1) for i in range(n))
+        tight.append(constraints)
+        masks.append(sum(1 << i for i in constraints))
+    ends: dict[int, list[int]] = {}
+    for v, constraints in enumerate(tight):
+        for i in constraints:
+            ends.setdefault(masks[v] - (1 << i), []).append(v)
+    edges = tuple((key, (pair[0], pair[1])) for key, pair in ends.items())
+    return tuple(X), tuple(masks), tuple(tight), edges
+
+
+@cache
+def _box_table(n: int) -> tuple[tuple[float, ...], ...]:
+    """The cube's constraints as rows ``(normal, offset, pushed offset)``: ``-z_i <= 0``, ``z_i <= 1``."""
+    lower = [tuple(-1.0 if k == i else 0.0 for k in range(n)) + (0.0, 0.0) for i in range(n)]
+    return tuple(lower + [tuple(1.0 if k == i else 0.0 for k in range(n)) + (1.0, 1.0) for i in range(n)])
+
+
+@cache
+def _lawrence_directions(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Fixed random unit directions ``xi`` (columns) and ``<xi, (1/2, ..., 1/2)>``, read-only."""
+    Z = np.random.default_rng(20240611 + n).standard_normal((n, _LAWRENCE_DIRECTIONS))
+    Z /= np.linalg.norm(Z, axis=0)
+    center = 0.5 * Z.sum(axis=0)
+    Z.setflags(write=False)
+    center.setflags(write=False)
+    return Z, center
+
+
+def _clip_cube(rows: _Rows, n: int, step: float) -> tuple[list[tuple[float, ...]], list[tuple[int, ...]], list[float]]:
+    """Double description of the unit cube cut by the pushed rows, in plain floats (used for 4-D).
+
+    Row ``j`` (constraint ``2n + j``), pushed out by ``CLIP_PUSH_RTOL * (1 + (j + 1) * step mod 1)``,
+    classifies every vertex once by the sign of its slack; each edge from a kept vertex ``u`` to a
+    cut one ``v`` gets the new vertex ``u + t (v - u)`` on the row, whose constraints are the edge's
+    and the row's. The polytope stays simple, so edges are keyed by their ``n - 1`` constraints; a
+    new key must close on exactly two new vertices (else, a slack's sign was rounding: refused).
+
+    Returns
+    -------
+    The vertices, the constraints of each (``n`` indices) and the push of each row.
+
+    Raises
+    ------
+    _Uncertified
+        When the clipping is not a simple polytope, or has more than ``_CLIP_VERTICES_MAX`` vertices.
+    """
+    X0, masks0, tight0, edges0 = _unit_cube(n)
+    X = list(X0)
+    masks = list(masks0)
+    tight = list(tight0)
+    edges = dict(edges0)
+    alive = list(range(len(X)))
+    points: list[tuple[float, ...]] | tuple[tuple[float, ...], ...] = X0
+    slack = [0.0] * len(X)  # by vertex, of the current row (for the alive ones)
+    pushes = []
+    k = 2 * n
+    for j, (a, c) in enumerate(rows):
+        push = CLIP_PUSH_RTOL * (1.0 + ((j + 1) * step) % 1.0)
+        pushes.append(push)
+        cp = c + push
+        if n == 4:
+            a0, a1, a2, a3 = a
+            slacks = [a0 * p + a1 * q + a2 * r + a3 * w - cp for p, q, r, w in points]
+        else:
+            slacks = [sum([x * y for x, y in zip(a, point, strict=True)]) - cp for point in points]
+        if max(slacks) > 0.0:
+            for v, value in zip(alive, slacks, strict=True):
+                slack[v] = value
+            keep = []
+            created: dict[int, int] = {}  # new key -> its first vertex, -1 once closed
+            bit = 1 << k
+            first_new = len(X)
+            for v, sv in zip(alive, slacks, strict=True):
+                if sv <= 0.0:
+                    keep.append(v)
+                    continue
+                mv = masks[v]
+                tv = tight[v]
+                xv = X[v]
+                for position, i in enumerate(tv):
+                    key = mv - (1 << i)
+                    first, second = edges[key]
+                    u = second if first == v else first
+                    su = slack[u]
+                    if su > 0.0:
+                        continue  # both ends cut: the edge goes
+                    t = su / (su - sv)
+                    w = len(X)
+                    xu = X[u]
+                    if n == 4:
+                        p0, p1, p2, p3 = xu
+                        X.append(
+                            (p0 + t * (xv[0] - p0), p1 + t * (xv[1] - p1), p2 + t * (xv[2] - p2), p3 + t * (xv[3] - p3))
+                        )
+                    else:
+                        X.append(tuple([p + t * (q - p) for p, q in zip(xu, xv, strict=True)]))
+                    base = key + bit
+                    masks.append(base)
+                    others = tv[:position] + tv[position + 1 :]
+                    tight.append(others + (k,))
+                    edges[key] = (u, w)
+                    for x in others:
+                        new = base - (1 << x)
+                        partner = created.get(new)
+                        if partner is None:
+                            created[new] = w
+                        elif partner >= 0:
+                            edges[new] = (partner, w)
+                            created[new] = -1
+                        else:
+                            raise _Uncertified  # a third vertex on one edge
+            if max(created.values()) >= 0:
+                raise _Uncertified  # an edge with one vertex
+            slack.extend([0.0] * (len(X) - first_new))
+            keep.extend(range(first_new, len(X)))
+            alive = keep
+            if len(alive) > _CLIP_VERTICES_MAX:
+                raise _Uncertified
+            points = [X[v] for v in alive]
+        k += 1
+    return list(points), [tight[v] for v in alive], pushes
+
+
+def _certified_volumes(
+    sets: list[tuple[_Rows, list[tuple[float, ...]], list[tuple[int, ...]], list[float]]], n: int
+) -> NDArray[np.float64]:
+    """Certified volumes of one or two clipped failing sets ``(rows, vertices, constraints, pushes)``.
+
+    For vertex ``v`` with system ``A_v z = c_v`` (its ``n`` constraints, pushed) and
+    ``kappa_v = ||A_v^-1||_F``: the clipped point is within ``kappa_v sqrt(n) r`` of the system's
+    solution (``r`` its largest residual, with rounding), so that solution is a vertex of the
+    pushed set when every other constraint of the set clears the point by more; with each edge of
+    every vertex leading to another (:func:`_clip_cube`), these are all the vertices. The data's
+    set has the same combinatorics (vertices moved back by ``A_v^-1`` times the pushes), up to
+    changes confined within ``CLIP_TYPE_CHANGE_MAX`` (else checked at the data). Its volume is
+    Lawrence's sum over the vertices, for a generic direction ``xi``,
+
+        vol = sum_v <xi, x_v - m>^n / (n! |det A_v| prod_i y_vi),   y_v = A_v^-T xi,
+
+    for the direction of the smallest first-order rounding bound, which must be below
+    ``LAWRENCE_ERROR_RTOL``.
+
+    Raises
+    ------
+    _IllConditioned
+        When a vertex system is singular or beyond ``CLIP_CONDITION_MAX``.
+    _Uncertified
+        When another check fails.
+    """
+    box = _box_table(n)
+    table: list[tuple[float, ...]] = []
+    points: list[tuple[float, ...]] = []
+    constraints: list[tuple[int, ...]] = []
+    starts = []
+    spans = []
+    for rows, X, tight, pushes in sets:
+        spans.append(len(table))
+        starts.append(len(points))
+        table += box
+        table += [a + (c, c + push) for (a, c), push in zip(rows, pushes, strict=True)]
+        points += X
+        constraints += tight
+    V = len(points)
+    data = np.array(table)
+    R = data[:, :n]
+    P = np.fromiter(itertools.chain.from_iterable(points), float, V * n).reshape(V, n)
+    index = np.fromiter(itertools.chain.from_iterable(constraints), np.intp, V * n).reshape(V, n)
+    if len(sets) == 2:
+        index[starts[1] :] += spans[1]
+    A = R[index]
+    try:
+        W = np.linalg.inv(A)
+    except np.linalg.LinAlgError:
+        raise _IllConditioned from None
+    kappa = np.sqrt(np.einsum("vij,vij->v", W, W))
+    worst = kappa.max()
+    if not worst <= CLIP_CONDITION_MAX:  # also NaN
+        raise _IllConditioned
+    # A slack a . z - c: n products and n sums of terms at most 2 (unit a, z in the cube).
+    rounding = 4.0 * (n + 2) * _UNIT_ROUNDOFF
+    S = P @ R.T - data[:, n + 1]
+    at = np.arange(V)[:, None]
+    residual = np.abs(S[at, index]).max()
+    S[at, index] = -np.inf
+    if len(sets) == 2:
+        first, second = starts[1], spans[1]
+        S[:first, second:] = -np.inf
+        S[first:, :second] = -np.inf
+    if not (S.max(axis=1) < kappa * (-math.sqrt(n) * (residual + rounding)) - rounding).all():
+        raise _Uncertified
+    moved = (W @ (data[:, n + 1] - data[:, n])[index][:, :, None])[:, :, 0]
+    x0 = P - moved
+    if worst * np.abs(moved).max() > CLIP_TYPE_CHANGE_MAX:
+        S0 = x0 @ R.T - data[:, n]
+        S0[at, index] = -np.inf
+        if len(sets) == 2:
+            S0[:first, second:] = -np.inf
+            S0[first:, :second] = -np.inf
+        if not (S0.max(axis=1) <= kappa * rounding).all():
+            raise _Uncertified
+    Xi, center = _lawrence_directions(n)
+    Y = W.transpose(0, 2, 1) @ Xi  # (V, n, K): -<xi, edge direction i> = y_i
+    H = x0 @ Xi - center  # <xi, x_v - (1/2, ..., 1/2)>
+    y = [Y[:, i] for i in range(n)]
+    size = [np.abs(yi) for yi in y]
+    product, small, big, power = y[0] * y[1], np.minimum(size[0], size[1]), np.maximum(size[0], size[1]), H
+    for i in range(2, n):
+        product = product * y[i]
+        small = np.minimum(small, size[i])
+        big = np.maximum(big, size[i])
+        power = power * H
+    quotient = power / (np.abs(np.linalg.det(A))[:, None] * product)  # <xi, x - m>^(n-1) / (|det A| prod y)
+    terms = np.add.reduceat(quotient * H, starts, axis=0)
+    # Relative rounding of a term: of <xi, x - m> (n times), of each y_i and of det A, each about
+    # (kappa + n) units, the y_i relative to the largest.
+    relative = n * (1.0 + math.sqrt(n)) + np.abs(H) * (n * big / small + 2 * n)
+    error = np.abs(quotient) * ((kappa + n)[:, None] * relative)
+    errors = np.add.reduceat(error, starts, axis=0)
+    best = np.argmin(errors, axis=1)
+    picked = np.arange(len(starts))
+    factorial = math.factorial(n)
+    if not errors[picked, best].max() * (_UNIT_ROUNDOFF / factorial) <= LAWRENCE_ERROR_RTOL:
+        raise _Uncertified
+    return terms[picked, best] / factorial

@@ -377,3 +377,160 @@ def test_the_exact_oracle_on_a_closed_form():
     A += [[F(int(i == j)) for j in range(3)] for i in range(3)]
     b = [F(1)] + [F(0)] * 3 + [F(1)] * 3
     assert o.exact_polytope_volume(A, b) == F(1, 6)
+
+
+# ============================================================================ one region, clipped (issue 12)
+# region_fill_fraction first clips the failing sets in plain floats: with 2 or 3 edges along the
+# sets' oriented boundaries (exact by construction), with 4 under a certificate (when it cannot
+# vouch, the enumeration answers). Every check below is against exact rational arithmetic, on the
+# oracle's own hyperplanes or on the float data as given (oracles.exact), never graspregion's
+# enumeration; _clipped_fill_fraction is the clipping alone (None where it defers).
+
+
+def clipped(A, b, L):
+    from graspregion.volume import _clipped_fill_fraction
+
+    return _clipped_fill_fraction(A, b, L)
+
+
+def exact_fraction(A, b, L):
+    """Exact rational fill fraction of the float data (A, b, L) as given."""
+    return float(o.exact_region_volume(A, b, L) / Fraction(float(np.prod(L))))
+
+
+@pytest.mark.parametrize("edges", [(0, 1, 3), (0, 1, 2, 3)])
+def test_clipped_volume_of_the_papers_object_is_exact(edges):
+    """The benchmark's cases (issue 12): the paper's object, mu = 0.5, 3 and 4 fingers (J = 15)."""
+    shape = gr.Polygon(PAPER_VERTICES)
+    region = gr.Candidate(shape, edges, 0.5).region
+    fraction = clipped(region.moment_A, region.moment_b, region.lengths)
+    assert fraction is not None  # the clipping answers, without the enumeration
+    exact, box = exact_volume(shape, edges, 0.5)
+    assert abs(fraction * box - exact) <= 1e-12 * box
+    assert abs(region.volume - exact) <= 1e-12 * box
+
+
+@pytest.mark.parametrize(
+    ("kind", "d", "n", "mu"),
+    [
+        ("convex", 6, 2, 0.4), ("star", 7, 2, 1.3), ("convex", 7, 3, 0.0), ("star", 7, 3, 0.25),
+        ("convex", 6, 3, 1.0), ("star", 6, 3, 2.0), ("convex", 5, 4, 0.3), ("star", 6, 4, 1.2),
+    ],
+)  # fmt: skip
+def test_clipped_volumes_of_random_polygons_are_exact(kind, d, n, mu):
+    """Random convex and star polygons, 2-4 fingers, mu from 0 to 2, against the oracle's exact
+    volumes (4 fingers: the two candidates with the fewest hyperplanes, rational enumeration is slow)."""
+    shape = polygon(kind, d, 20 + d + n)
+    chosen = [tuple(int(e) for e in edges) for edges in candidates(shape, n, mu, sample=10, seed=1)]
+    if n == 4:
+        chosen = sorted(chosen, key=lambda edges: gr.Candidate(shape, edges, mu).region.moment_A.shape[1])[:2]
+    answered = 0
+    for edges in chosen:
+        region = gr.Candidate(shape, edges, mu).region
+        exact, box = exact_volume(shape, edges, mu)
+        fraction = clipped(region.moment_A, region.moment_b, region.lengths)
+        if n <= 3:
+            assert fraction is not None
+        if fraction is not None:
+            answered += 1
+            assert abs(fraction * box - exact) <= 1e-12 * box, edges
+        assert abs(region.volume - exact) <= 1e-12 * box, edges
+    assert answered >= min(3, len(chosen))
+
+
+@pytest.mark.parametrize("mu", [1e-8, 1e-6, 1e-4])
+def test_clipped_narrow_sets_at_tiny_mu_are_exact(mu):
+    """Issue 11's narrow sets (hyperplanes within O(mu) of one surface, vertices ~1e-9 apart): with
+    3 fingers the clipping answers at every mu, exact to rounding on its own float data and within
+    the oracle's own rounding of the hyperplanes."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(11), 5, convex=True, angles="sorted") * 1e3)
+    for edges in candidates(shape, 3, mu):
+        edges = tuple(int(e) for e in edges)
+        region = gr.Candidate(shape, edges, mu).region
+        fraction = clipped(region.moment_A, region.moment_b, region.lengths)
+        assert fraction is not None
+        assert abs(fraction - exact_fraction(region.moment_A, region.moment_b, region.lengths)) <= 1e-12
+        exact, box = exact_volume(shape, edges, mu)
+        assert abs(region.volume - exact) <= 1e-10 * box
+
+
+def degenerate_hyperplanes(n, rng, J):
+    """One-signed hyperplanes in a box, made degenerate on purpose: through box corners, repeated,
+    rescaled copies, axis-parallel, with tiny coefficients, or through the corner 0."""
+    L = rng.uniform(0.3, 2.0, n)
+    A = rng.uniform(0.05, 1.0, (n, J))
+    corners = np.array(list(np.ndindex(*(2,) * n)), dtype=float) * L
+    b = -rng.uniform(0.1, 0.9, J) * (A.T @ L)
+    for j in range(J):
+        kind = rng.integers(7)
+        if kind == 0:  # through a corner of the box
+            b[j] = -A[:, j] @ corners[rng.integers(len(corners))]
+        elif kind == 1 and j:  # a repeat, or a rescaled copy, of an earlier one
+            scale = (1.0, 2.5)[rng.integers(2)]
+            A[:, j], b[j] = scale * A[:, j - 1], scale * b[j - 1]
+        elif kind == 2:  # parallel to an axis
+            A[rng.integers(n), j] = 0.0
+        elif kind == 3:  # a tiny coefficient
+            A[rng.integers(n), j] = (1e-9, 1e-13)[rng.integers(2)]
+        elif kind == 4:  # through the corner 0: that failing set is flat
+            b[j] = 0.0
+    return A, b, L
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_clipped_degenerate_sets_against_exact_rationals(n):
+    """Hyperplanes through box corners, repeated or rescaled, axis-parallel, with 1e-9 and 1e-13
+    coefficients, through the corner 0 (flat sets), J = 1 to 5: the fill fraction against exact
+    rational arithmetic on the same float data."""
+    rng = np.random.default_rng(300 + n)
+    answered = 0
+    for trial in range(40 if n < 4 else 12):
+        J = 1 + trial % (5 if n < 4 else 4)
+        A, b, L = degenerate_hyperplanes(n, rng, J)
+        if rng.random() < 0.5:
+            A, b = -A, -b  # the same hyperplanes, the other orientation
+        exact = exact_fraction(A, b, L)
+        exact = 0.0 if exact <= 1e-12 else exact
+        fraction = clipped(A, b, L)
+        if n <= 3:
+            assert fraction is not None
+        if fraction is not None:
+            answered += 1
+            assert abs(fraction - exact) <= 1e-12, (trial, A, b, L)
+        assert abs(region_fill_fraction(A, b, L, 1.0) - exact) <= 1e-12, (trial, A, b, L)
+    assert answered >= 6
+
+
+def test_clipped_regions_with_one_hyperplane_or_no_failing_set():
+    """J = 1 (the region is the plane: measure 0), and failing sets that are both empty (some
+    g_j >= 0 on the whole box, some g_k <= 0): the region is the box."""
+    L = np.array([1.0, 2.0, 0.5])
+    for b in (-0.4, 0.0, -0.95):
+        A = np.array([[0.3], [0.5], [0.2]])
+        assert clipped(A, np.array([b]), L) == 0.0
+        assert float(o.exact_region_volume(A, np.array([b]), L)) == 0.0
+    A = np.array([[0.3, 0.4], [0.5, 0.1], [0.2, 0.7]])
+    b = np.array([0.05, -(0.4 * 1.0 + 0.1 * 2.0 + 0.7 * 0.5) - 0.01])
+    assert clipped(A, b, L) == 1.0
+    assert o.exact_region_volume(A, b, L) == Fraction(1.0) * np.prod([Fraction(x) for x in L])
+
+
+def test_clipped_mixed_signs_are_refused():
+    with pytest.raises(ValueError, match="one sign"):
+        region_fill_fraction(np.array([[1.0, -1.0], [1.0, 1.0], [0.5, 0.5]]), np.zeros(2), np.ones(3), 1.0)
+
+
+def test_clipped_volumes_on_concurrent_threads():
+    """No shared state: the same regions' fractions from 8 threads at once equal the sequential ones."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    shape = polygon("star", 9, 5)
+    regions = []
+    for n in (2, 3, 4):
+        for edges in candidates(shape, n, 0.5, sample=6):
+            regions.append(gr.Candidate(shape, tuple(int(e) for e in edges), 0.5).region)
+    data = [(r.moment_A, r.moment_b, r.lengths, r.scale) for r in regions]
+    sequential = [region_fill_fraction(*args) for args in data]
+    with ThreadPoolExecutor(8) as pool:
+        for _ in range(3):
+            assert list(pool.map(lambda args: region_fill_fraction(*args), data)) == sequential
