@@ -27,6 +27,12 @@ __all__ = [
     "EXACT_SYSTEMS_MAX",
     "INCIDENCE_CLEAR_RTOL",
     "INCIDENCE_TIGHT_RTOL",
+    "NARROW_SINE",
+    "CLIP_PUSH_RTOL",
+    "CLIP_CONDITION_MAX",
+    "CLIP_TYPE_CHANGE_MAX",
+    "LAWRENCE_ERROR_RTOL",
+    "IMPLIED_UNIT_RTOL",
     "HEIGHT_RTOL",
     "IMPLIED_RTOL",
     "CLOSURE_MARGIN_RTOL",
@@ -75,10 +81,16 @@ EPSILON_TABLE_RTOL = 1e-2
 
 IMPLIED_RTOL = 1e-12
 HEIGHT_RTOL = 1e-6
-INCIDENCE_TIGHT_RTOL = 1e-12
 INCIDENCE_CLEAR_RTOL = 1e-9
+INCIDENCE_TIGHT_RTOL = 1e-12
+NARROW_SINE = 1e-4
+CLIP_PUSH_RTOL = 1e-11
+CLIP_CONDITION_MAX = 1e5
+CLIP_TYPE_CHANGE_MAX = 1e-7
+LAWRENCE_ERROR_RTOL = 1e-13
+IMPLIED_UNIT_RTOL = 1e-12
 CONDITION_MAX = 1e10
-EXACT_SYSTEMS_MAX = 1e5
+EXACT_SYSTEMS_MAX = 1e6
 SYSTEM_CUT_RTOL = 1e-12
 REFINE_CONDITION = 100.0
 
@@ -226,30 +238,76 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "vertex height; an extra breakpoint costs time, never accuracy",
     ),
     Tolerance(
-        "INCIDENCE_TIGHT_RTOL",
-        INCIDENCE_TIGHT_RTOL,
-        _SIZE,
-        "in the volume triangulation (4 or more fingers), a vertex within this of a constraint is on it ...",
-    ),
-    Tolerance(
         "INCIDENCE_CLEAR_RTOL",
         INCIDENCE_CLEAR_RTOL,
         _SIZE,
-        "... and one beyond this is off it; a failing set with a slack in between is sliced instead",
+        "in the volume triangulation (4 or more fingers), a possible vertex farther than this from a constraint "
+        "(other than its system's own) is off it, on the side of its float slack",
+    ),
+    Tolerance(
+        "INCIDENCE_TIGHT_RTOL",
+        INCIDENCE_TIGHT_RTOL,
+        _SIZE,
+        "in the volume triangulation, a possible vertex within this of a constraint of a wide failing set is on it "
+        "(rounding splits a vertex of the unrounded data into a cluster ~1e-16 wide, one vertex again); in a "
+        "narrow one, or beyond this, the slack is decided in rational arithmetic",
+    ),
+    Tolerance(
+        "NARROW_SINE",
+        NARROW_SINE,
+        "(a sine)",
+        "a failing set with two constraint normals at a sine below this is narrow: there distinct vertices lie "
+        "~1e-16 off each other's constraints (small mu), and every slack below INCIDENCE_CLEAR_RTOL is decided "
+        "in rational arithmetic",
+    ),
+    Tolerance(
+        "CLIP_PUSH_RTOL",
+        CLIP_PUSH_RTOL,
+        "(unit-cube coordinates)",
+        "one region's volume with 4 fingers: rows are pushed out by this times (1 + w_j), w_j distinct in [0, 1), "
+        "so that degenerate vertices split before the cube is clipped; the volume is then evaluated back at the "
+        "data (Lawrence's formula, a polynomial in the push)",
+    ),
+    Tolerance(
+        "CLIP_CONDITION_MAX",
+        CLIP_CONDITION_MAX,
+        "(a norm of an inverse)",
+        "largest ||A_v^-1||_F of a vertex system the clipping certificate accepts (beyond: the enumeration)",
+    ),
+    Tolerance(
+        "CLIP_TYPE_CHANGE_MAX",
+        CLIP_TYPE_CHANGE_MAX,
+        "(unit-cube coordinates)",
+        "largest condition times the move from the pushed to the data's vertex for which a change of the "
+        "polytope's combinatorics between them is too small to matter; beyond it, checked",
+    ),
+    Tolerance(
+        "LAWRENCE_ERROR_RTOL",
+        LAWRENCE_ERROR_RTOL,
+        "(a fraction of the box)",
+        "largest first-order rounding bound of the Lawrence sum accepted for one region's 4-finger volume; "
+        "a larger one tries other push weights, then the enumeration",
+    ),
+    Tolerance(
+        "IMPLIED_UNIT_RTOL",
+        IMPLIED_UNIT_RTOL,
+        "(unit-cube coordinates)",
+        "one region's volume: a row is implied by the pivot row when its maximum over the pivot's part of the "
+        "unit cube is below its offset by this (IMPLIED_RTOL's counterpart, far above the maximum's rounding)",
     ),
     Tolerance(
         "CONDITION_MAX",
         CONDITION_MAX,
         "(a condition number)",
-        "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a failing "
-        "set with a worse one that may be a vertex is sliced instead of triangulated",
+        "a vertex system better conditioned than this gives its vertex to about 1e-11 of the size; a worse one "
+        "that may be a vertex is decided in rational arithmetic",
     ),
     Tolerance(
         "EXACT_SYSTEMS_MAX",
         EXACT_SYSTEMS_MAX,
         "(a count)",
         "most vertex systems of one block of failing sets whose doubtful decisions the volume triangulation "
-        "makes in rational arithmetic (about 30 s); more are refused with RequestTooLarge",
+        "makes in rational arithmetic (about 20 s); beyond it the sets with the most are sliced instead (exact too)",
     ),
     Tolerance(
         "SYSTEM_CUT_RTOL",
@@ -353,7 +411,9 @@ TOLERANCES: tuple[Tolerance, ...] = (
         TIE_RTOL,
         "the values compared",
         "a candidate box must beat the best so far by more than this (relative) to replace it; box corners "
-        "that cross by less than this (in units of the object's size) after a solve are rounding",
+        "that cross by less than this (in units of the object's size) after a solve are rounding; in "
+        "Region.pieces a slack within this of zero is rounding, and a piece with a slack between it and "
+        "max(IMPLICIT_RTOL, (2 + 2n)(2 sqrt(n) VERTEX_RTOL + TIE_RTOL)) is reduced the slow way (SVD ranks)",
     ),
     Tolerance(
         "ROUNDING_ATOL",

@@ -28,9 +28,22 @@ down-closed: non-empty exactly when every ``c_j >= 0``, and then the corner ``0`
    systems are ill-conditioned so that incidences are exact; a face is the bit mask of the
    vertices on it; the simplices ``(w_D, w_F1, ..., last vertex)`` of the complete chains of
    faces, each pulled from its first vertex, triangulate ``D``. Pulling from the corner ``0``
-   skips its lower box faces at once. A polytope with a decision rounding could flip (a slack
-   between ``INCIDENCE_TIGHT_RTOL`` and ``INCIDENCE_CLEAR_RTOL``, or a possible vertex from a
-   system with condition above ``CONDITION_MAX``) is sliced instead.
+   skips its lower box faces at once. Floating point decides only what it can: a slack beyond
+   ``INCIDENCE_CLEAR_RTOL`` has the sign of its float value. In a *narrow* failing set (two
+   constraint normals at a sine below ``NARROW_SINE``, as at small ``mu``) every closer one
+   (floating point cannot tell ``0`` from ``1e-16``), and everywhere every possible vertex of a
+   system with condition above ``CONDITION_MAX`` or a slack between ``INCIDENCE_TIGHT_RTOL`` and
+   ``INCIDENCE_CLEAR_RTOL``, is decided in exact rational arithmetic on the float data; in a wide
+   one, a slack within ``INCIDENCE_TIGHT_RTOL`` is rounding (a vertex where more than ``n``
+   constraints meet, split into a cluster ~1e-16 wide: one vertex again).
+
+4. *One region* (:func:`region_fill_fraction`, ``Region.volume``): with 2 or 3 edges the unit
+   cube's oriented boundary is clipped by the rows (each cut point shared by its two faces, so the
+   boundary stays closed whatever a rounded sign decides) and the signed volume taken; with 4, a
+   plain-float clipping of the cube with the rows pushed out by ``CLIP_PUSH_RTOL`` so that
+   degenerate vertices split, certified vertex by vertex, and Lawrence's formula evaluated back at
+   the data. Anything the certificate cannot vouch for (narrow failing sets at small ``mu``,
+   ill-conditioned vertices) goes through the enumeration above.
 
 No convex-hull code is called (no Qhull failure on flat sets) and nothing is sampled. Everything
 is computed in units of the object's size, so the answer is the same at every scale; only the
@@ -39,7 +52,13 @@ final volume multiplies by ``prod(L)``.
 Why not tolerance-based vertex incidence everywhere: at small ``mu`` the failing sets have
 clusters of distinct vertices about 1e-9 of the size apart, and a triangulation whose incidences
 are decided within ``VERTEX_RTOL`` was off by up to 20% of the box there (found against exact
-rational arithmetic, ``tests/oracles/exact.py``).
+rational arithmetic, ``tests/oracles/exact.py``). Nor within a far smaller tolerance where
+hyperplanes meet at angles of about ``mu = 1e-8``: they put vertices 1e-8 apart along constraints
+they are not on, at slacks of about 1e-16; counting those as incidences (as ``1e-12`` did
+everywhere) gave a failing set twice its volume (issue 11). Why not exact incidences everywhere:
+a cluster split by rounding is only consistent with every near-singular system of its set decided
+exactly too, 180,000 of them for 5 fingers on a 12-gon (``mu = 0.4``); clusters are what wide sets
+have, and the narrow sets' close slacks are what rounding cannot decide.
 """
 
 from __future__ import annotations
@@ -54,15 +73,21 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .exceptions import InvalidInput, RequestTooLarge
-from .polytope import BoxVertices, box_systems, solve_small
+from .exceptions import InvalidInput
+from .polytope import BoxVertices, box_systems, solve_small_det
 from .tolerances import (
+    CLIP_CONDITION_MAX,
+    CLIP_PUSH_RTOL,
+    CLIP_TYPE_CHANGE_MAX,
     CONDITION_MAX,
     EXACT_SYSTEMS_MAX,
     HEIGHT_RTOL,
     IMPLIED_RTOL,
+    IMPLIED_UNIT_RTOL,
     INCIDENCE_CLEAR_RTOL,
     INCIDENCE_TIGHT_RTOL,
+    LAWRENCE_ERROR_RTOL,
+    NARROW_SINE,
     REFINE_CONDITION,
     SAME_DIRECTION_ATOL,
     SIGN_RTOL,
@@ -203,6 +228,9 @@ def _down_closed_fractions(
     cuts = valid & (c < reach) & ~empty[:, None]
     frac = np.where(empty, 0.0, 1.0)
     cutting = cuts.sum(axis=1)
+    # Polytopes with the same number of rows left go through one call, whatever they started
+    # with: fewer, larger batches (each call has a fixed cost, in rational arithmetic too).
+    by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]]] = {}
     for count in np.unique(cutting[cutting > 0]).tolist():
         group = np.flatnonzero(cutting == count)
         rows, offs = _first_rows(a[group], c[group], cuts[group], count)
@@ -211,9 +239,84 @@ def _down_closed_fractions(
         for size in np.unique(h).tolist():
             sub = np.flatnonzero(h == size)
             sub_rows, sub_offs = _first_rows(rows[sub], offs[sub], kept[sub], size)
-            boxes = L[group[sub]]
-            frac[group[sub]] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
+            by_size.setdefault(size, []).append((group[sub], sub_rows, sub_offs))
+    for parts in by_size.values():
+        which = np.concatenate([part[0] for part in parts])
+        sub_rows = np.concatenate([part[1] for part in parts])
+        sub_offs = np.concatenate([part[2] for part in parts])
+        boxes = L[which]
+        if sub_rows.shape[1] == 1 and sub_rows.shape[2] <= 4:  # nested quadrature grows like 2^(n^2 / 2)
+            frac[which] = _one_row_fractions(sub_rows[:, 0], sub_offs[:, 0], boxes)
+        else:
+            frac[which] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
     return frac
+
+
+def _one_row_fractions(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vol{y in [0, L] : a . y <= c} / prod(L)`` for one row ``a >= 0`` per set (``(N, n)``, ``c >= 0``).
+
+    Most failing sets keep one row. In coordinates ``u_i = y_i / L_i`` the row is
+    ``sum_i w_i u_i <= c`` with ``w_i = a_i L_i``, ordered increasing; the measure is integrated
+    exactly over the largest coordinate, ``int_0^1 f(c - w_n t) dt``, between the breakpoints
+    where ``c - w_n t`` is a sum of a subset of the others' ``w`` (there the integrand, a
+    polynomial of degree ``n - 1``, changes), by Gauss-Legendre with ``ceil(n / 2)`` nodes per
+    segment, down to two coordinates in closed form (:func:`_unit_square_fraction`). No
+    inclusion-exclusion, whose terms cancel when a ``w_i`` is small: every step adds
+    nonnegative terms.
+    """
+    w = np.sort(a * L, axis=1)
+    return _unit_box_fraction(w, c)
+
+
+def _unit_box_fraction(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vol{u in [0, 1]^n : w . u <= c}`` for ``(M, n)`` sorted ``w >= 0`` (the largest positive)."""
+    M, n = w.shape
+    if n == 1:
+        return _unit_interval_fraction(w[:, 0], c)
+    if n == 2:
+        return _unit_square_fraction(w[:, 0], w[:, 1], c)
+    last = w[:, -1]
+    rest = w[:, :-1]
+    subsets = np.array(list(itertools.product((0.0, 1.0), repeat=n - 1))).T  # (n - 1, 2^(n-1))
+    sums = rest @ subsets  # (M, 2^(n-1))
+    positive = last > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        breaks = np.where(positive[:, None], (c[:, None] - sums) / np.where(positive, last, 1.0)[:, None], 0.0)
+    points = np.sort(np.concatenate([np.zeros((M, 1)), np.ones((M, 1)), np.clip(breaks, 0.0, 1.0)], axis=1), axis=1)
+    width = np.diff(points, axis=1)  # (M, S)
+    nodes, weights = _GAUSS[(n + 1) // 2]
+    t = points[:, :-1, None] + width[:, :, None] * nodes  # (M, S, g)
+    inner_c = (c[:, None, None] - last[:, None, None] * t).reshape(-1)
+    inner_w = np.repeat(rest, t.shape[1] * t.shape[2], axis=0)
+    values = _unit_box_fraction(inner_w, inner_c).reshape(t.shape)
+    return np.sum(width[:, :, None] * weights * values, axis=(1, 2))
+
+
+def _unit_interval_fraction(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``|{u in [0, 1] : w u <= c}|``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(w > 0, np.clip(c / np.where(w > 0, w, 1.0), 0.0, 1.0), np.where(c >= 0, 1.0, 0.0))
+
+
+def _unit_square_fraction(
+    w1: NDArray[np.float64], w2: NDArray[np.float64], c: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Area of ``{u in [0, 1]^2 : w1 u1 + w2 u2 <= c}`` for ``0 <= w1 <= w2``, in closed form.
+
+    ``int_0^1 clip((c - w1 u1) / w2, 0, 1) du1``: 1 up to ``p = (c - w2) / w1``, the line down to
+    ``q = c / w1``, 0 beyond (each clipped to ``[0, 1]``). The line's part is its width times its
+    mean height ``(c - w1 (p + q) / 2) / w2``, which lies in ``[0, 1]``: the cancellation in it is
+    at most the rounding of ``c <= w1 + w2 <= 2 w2``, relative to 1.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        steep = w1 > 0
+        safe1 = np.where(steep, w1, 1.0)
+        p = np.where(steep, np.clip((c - w2) / safe1, 0.0, 1.0), 0.0)
+        q = np.where(steep, np.clip(c / safe1, 0.0, 1.0), 1.0)
+        safe2 = np.where(w2 > 0, w2, 1.0)
+        mean = np.where(steep, (c - 0.5 * w1 * (p + q)) / safe2, c / safe2)
+        flat = np.where(w2 > 0, np.clip(mean, 0.0, 1.0), np.where(c >= 0, 1.0, 0.0))
+        return np.where(steep, p + (q - p) * np.clip(mean, 0.0, 1.0), flat)
 
 
 def _first_rows(
@@ -231,27 +334,64 @@ def _drop_implied(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.
     That LP is a fractional knapsack; by duality its optimum is
     ``min over lambda >= 0 of lambda c_k + sum_i L_i max(0, a_ji - lambda a_ki)``, a convex
     piecewise-linear function whose minimum is at ``0`` or at a breakpoint ``a_ji / a_ki``.
+
+    Most sets keep one row: first every row is tested against one pivot per set, the row that
+    leaves the least of the box's diagonal (``c_k / a_k . L`` smallest); only the sets with more
+    than one row left go through every pair (:func:`_drop_implied_pairs`). A row dropped by the
+    pivot is implied by it, and the pivot is kept or implied by a kept row.
     """
     N, h, n = a.shape
     if h == 1:
         return np.ones((N, 1), dtype=bool)
-    aj = a[:, :, None, :]  # value rows j
-    ak = a[:, None, :, :]  # weight rows k
+    reach = np.einsum("phn,pn->ph", a, L)
+    pivot = np.argmin(c / np.where(reach > 0, reach, 1.0), axis=1)
+    ak = np.take_along_axis(a, pivot[:, None, None], axis=1)[:, 0]  # (N, n)
+    ck = np.take_along_axis(c, pivot[:, None], axis=1)[:, 0]
+    beaten = _implied(a, ak[:, None, :], c, ck[:, None], L[:, None, :])  # (N, h)
+    beaten[np.arange(N), pivot] = False
+    kept = ~beaten
+    left = kept.sum(axis=1)
+    for count in np.unique(left[left > 1]).tolist():
+        group = np.flatnonzero(left == count)
+        index = np.argsort(~kept[group], axis=1, kind="stable")[:, :count]
+        rows = np.take_along_axis(a[group], index[:, :, None], axis=1)
+        offsets = np.take_along_axis(c[group], index, axis=1)
+        still = _drop_implied_pairs(rows, offsets, L[group])
+        sub = kept[group]
+        np.put_along_axis(sub, index, still, axis=1)
+        kept[group] = sub
+    return kept
+
+
+def _implied(
+    aj: NDArray[np.float64],
+    ak: NDArray[np.float64],
+    cj: NDArray[np.float64],
+    ck: NDArray[np.float64],
+    L: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """Whether row ``j`` is implied by row ``k`` (or repeats it), broadcast: rows ``(..., n)``, offsets ``(...)``."""
     with np.errstate(divide="ignore", invalid="ignore"):
         breaks = np.where(ak > 0, aj / np.where(ak > 0, ak, 1.0), 0.0)
-    lam = np.concatenate([np.zeros((N, h, h, 1)), breaks], axis=3)  # (N, j, k, n + 1)
-    excess = aj[:, :, :, None, :] - lam[..., None] * ak[:, :, :, None, :]
-    dual = lam * c[:, None, :, None] + np.sum(L[:, None, None, None, :] * np.maximum(excess, 0.0), axis=4)
-    best = dual.min(axis=3)  # (N, j, k)
-    implied = best < c[:, :, None] - IMPLIED_RTOL
-    same = np.max(np.abs(aj - ak), axis=3) <= SAME_DIRECTION_ATOL
-    repeat = same & (np.abs(c[:, None, :] - c[:, :, None]) <= IMPLIED_RTOL)
-    beaten = (implied | repeat) & ~np.eye(h, dtype=bool)[None]  # [p, j, k]: k makes j redundant
+    shape = np.broadcast_shapes(aj.shape, ak.shape)
+    lam = np.concatenate([np.zeros(shape[:-1] + (1,)), np.broadcast_to(breaks, shape)], axis=-1)  # (..., n + 1)
+    excess = aj[..., None, :] - lam[..., None] * ak[..., None, :]
+    dual = lam * ck[..., None] + np.sum(L[..., None, :] * np.maximum(excess, 0.0), axis=-1)
+    implied = dual.min(axis=-1) < cj - IMPLIED_RTOL
+    same = np.max(np.abs(aj - ak), axis=-1) <= SAME_DIRECTION_ATOL
+    return np.asarray(implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL)))
+
+
+def _drop_implied_pairs(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """:func:`_drop_implied` by every pair of rows."""
+    N, h, n = a.shape
+    beaten = _implied(a[:, :, None, :], a[:, None, :, :], c[:, :, None], c[:, None, :], L[:, None, None, :])
+    beaten &= ~np.eye(h, dtype=bool)[None]  # [p, j, k]: k makes j redundant
     # A row goes only when a row that nothing beats makes it redundant: every dropped row is
     # then implied by a kept one, whatever rounding does to the pairwise tests (a cycle of
     # mutual "implications" keeps all its rows). Implication is transitive, so a row beaten
     # through a chain is also beaten by the chain's unbeaten end.
-    unbeaten = ~beaten.any(axis=2)
+    unbeaten: NDArray[np.bool_] = ~np.any(beaten, axis=2)
     return ~np.any(beaten & unbeaten[:, None, :], axis=2)
 
 
@@ -427,24 +567,16 @@ def _heights(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float
 def _solve_any(
     M: NDArray[np.float64], r: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
-    """:func:`solve_small` accepting every nonsingular system, with a condition estimate.
+    """:func:`graspregion.polytope.solve_small_det` accepting every nonsingular system, with a condition estimate.
 
     The estimate is ``prod(row norms) / |det M|`` (``>= 1``); a system is singular only when
     its determinant underflows to nothing against its rows.
     """
-    k = M.shape[-1]
     rows = np.prod(np.sqrt(np.sum(M * M, axis=-1)), axis=-1)
-    det = _det(M)
-    regular = np.abs(det) > 1e-300 + 1e-15 * rows
-    safe_det = np.where(regular, det, 1.0)
-    x: NDArray[np.float64]
-    if k <= 3:
-        x, _ = solve_small(np.where(regular[..., None, None], M, np.eye(k)), r)
-    else:
-        x = np.asarray(
-            np.linalg.solve(np.where(regular[..., None, None], M, np.eye(k)), r[..., None])[..., 0], dtype=np.float64
-        )
-    condition = np.where(regular, rows / np.abs(safe_det), np.inf)
+    # Solved with this very threshold: a fixed one (SINGULAR_RTOL) would return det(M) x, a
+    # point anywhere, for the regular systems with a small determinant (small mu).
+    x, regular, det = solve_small_det(M, r, 1e-300 + 1e-15 * rows)
+    condition = np.where(regular, rows / np.abs(np.where(regular, det, 1.0)), np.inf)
     return x, regular, condition
 
 
@@ -509,6 +641,36 @@ def slice_volumes(a: ArrayLike, c: ArrayLike, L: ArrayLike) -> NDArray[np.float6
     return out
 
 
+def _down_closed_areas(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Exact areas of ``N`` down-closed polygons ``{y in [0, L] : a_j . y <= c_j}``, ``a >= 0``, ``(N, h, 2)``.
+
+    The slices of 3-D failing sets. ``f(y_1) = clip(min_j (c_j - a_j1 y_1) / a_j2, 0, L_2)`` over
+    ``[0, U]`` (``U`` the bound of the rows with ``a_j2 = 0``) is piecewise linear, with its
+    breakpoints among the points where a row meets ``0`` or ``L_2`` and where two rows meet: the
+    trapezoid rule on all of them, sorted, is exact.
+    """
+    N, h, _ = a.shape
+    a1, a2 = a[..., 0], a[..., 1]
+    steep = a1 > 0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        bound = np.where((a2 == 0) & steep, c / np.where(steep, a1, 1.0), np.inf)
+        bound = np.where((a2 == 0) & ~steep & (c < 0), -np.inf, bound)  # 0 <= c_j fails: empty
+        U = np.clip(np.min(bound, axis=1, initial=np.inf), 0.0, L[:, 0])
+        safe1 = np.where(steep, a1, 1.0)
+        meet_top = np.where(steep, (c - a2 * L[:, 1:]) / safe1, 0.0)
+        meet_zero = np.where(steep, c / safe1, 0.0)
+        j, k = np.triu_indices(h, 1)
+        det = a1[:, j] * a2[:, k] - a2[:, j] * a1[:, k]
+        cross = np.where(det != 0, (c[:, j] * a2[:, k] - a2[:, j] * c[:, k]) / np.where(det != 0, det, 1.0), 0.0)
+    points = np.concatenate([np.zeros((N, 1)), U[:, None], meet_top, meet_zero, cross], axis=1)
+    points = np.sort(np.clip(np.nan_to_num(points), 0.0, U[:, None]), axis=1)  # (N, P)
+    sloped = a2 > 0
+    safe2 = np.where(sloped, a2, 1.0)
+    heights = (c[:, None, :] - a1[:, None, :] * points[:, :, None]) / safe2[:, None, :]  # (N, P, h)
+    f = np.clip(np.min(np.where(sloped[:, None, :], heights, np.inf), axis=2), 0.0, L[:, 1:])
+    return np.sum(0.5 * (f[:, 1:] + f[:, :-1]) * np.diff(points, axis=1), axis=1)
+
+
 def _two_sum(x: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``x + y`` as an unevaluated pair ``s + e`` (Knuth's TwoSum, exact)."""
     s = x + y
@@ -551,9 +713,7 @@ def _refine(
             p, pe = _two_prod(rows[:, :, j], y[:, j][:, None])
             total, se = _two_sum(total, -p)
             error += se - pe
-        step, _ = (
-            solve_small(M, total + error) if k <= 3 else (np.linalg.solve(M, (total + error)[..., None])[..., 0], None)
-        )
+        step, _, _ = solve_small_det(M, total + error, 0.0)  # the systems are regular (_solve_any)
         y[index, free] += step
     return y
 
@@ -708,25 +868,45 @@ def _slacks(
     return np.concatenate([y, L[poly] - y, c[poly] - np.einsum("sd,shd->sh", y, a[poly])], axis=1)
 
 
+def _narrow(a: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """``(N,)``: polytopes with two constraint normals (rows or box axes) at a sine below ``NARROW_SINE``.
+
+    Only there can distinct vertices lie within ``INCIDENCE_TIGHT_RTOL`` of each other's
+    constraints while far apart (about slack / sine): at small ``mu`` the hyperplanes come in
+    pairs about ``mu`` apart in angle. Elsewhere such slacks are rounding, and a cluster of
+    vertices it splits is one vertex of the unrounded data.
+    """
+    N, h, n = a.shape
+    norms = np.sqrt(np.sum(a * a, axis=2))
+    unit = a / np.where(norms > 0, norms, 1.0)[:, :, None]
+    cosines = np.abs(np.concatenate([np.einsum("phn,pgn->phg", unit, unit), unit], axis=2))  # rows x (rows, axes)
+    cosines[:, np.arange(h), np.arange(h)] = 0.0
+    cosines = np.where((norms > 0)[:, :, None], cosines, 0.0)
+    cosine_max = 1.0 - 0.5 * NARROW_SINE * NARROW_SINE
+    return np.asarray(np.any(cosines >= cosine_max, axis=(1, 2)))
+
+
 def _classified_vertices(
     a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], resolved: NDArray[np.intp] | None = None
-) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_]]:
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.bool_], NDArray[np.bool_]]:
     """Vertices of ``N`` polytopes ``{y in [0, L] : a_j . y <= c_j}`` with their incidences.
 
     The systems of :func:`_candidate_systems` are solved in floating point (refined in
     double-double above ``REFINE_CONDITION``); a solution is on its system's own constraints by
-    construction, and a slack beyond ``INCIDENCE_CLEAR_RTOL`` in absolute value has the sign of
-    its float value (solutions of systems with condition up to ``CONDITION_MAX`` are accurate to
-    about 1e-13 of the size).
+    construction (checked: one off them by ``INCIDENCE_CLEAR_RTOL`` is not trusted), and a slack
+    beyond ``INCIDENCE_CLEAR_RTOL`` in absolute value has the sign of its float value (solutions
+    of systems with condition up to ``CONDITION_MAX`` are accurate to about 1e-13 of the size).
+    Below that, in a *narrow* polytope (:func:`_narrow`), no slack is decided in floating point,
+    however small: at small ``mu``, distinct vertices 1e-8 apart lie about 1e-16 off each other's
+    constraints, as close as rounding.
 
     - A polytope with a *doubtful* decision (a slack between ``INCIDENCE_TIGHT_RTOL`` and
-      ``INCIDENCE_CLEAR_RTOL`` in absolute value, or a possible vertex of a system with condition
-      above ``CONDITION_MAX``) is resolved in exact rational arithmetic
-      (:func:`_exact_decisions`): every slack below ``INCIDENCE_CLEAR_RTOL`` at a solution, every
-      slack at a possible vertex of an ill-conditioned system, and every system that is singular
-      in floating point but not structurally (rounding turns rows that meet in a line into
-      vertices along it). Its vertices and incidences are those of the exact polytope of the
-      float data.
+      ``INCIDENCE_CLEAR_RTOL`` in absolute value, any slack below ``INCIDENCE_CLEAR_RTOL`` if it is
+      narrow, or a possible vertex of a system with condition above ``CONDITION_MAX``) is resolved
+      in exact rational arithmetic (:func:`_exact_decisions`): every such slack, every slack at a
+      possible vertex of an ill-conditioned system, and every system that is singular in floating
+      point but not structurally (rounding turns rows that meet in a line into vertices along it).
+      Its vertices and incidences are those of the exact polytope of the float data.
     - In any other polytope every slack is below ``INCIDENCE_TIGHT_RTOL`` or beyond
       ``INCIDENCE_CLEAR_RTOL`` (a gap of 1000): the constraints within ``INCIDENCE_TIGHT_RTOL``
       of a vertex are on it, which merges each cluster of vertices that rounding splits apart
@@ -744,22 +924,22 @@ def _classified_vertices(
     -------
     The vertices ``(Q, n)`` (a vertex where more than ``n`` constraints meet comes once per
     system through it), their polytope ``(Q,)`` and the constraints each is on (``(Q, m)``:
-    ``y_i >= 0``, ``y_i <= L_i``, then the rows).
+    ``y_i >= 0``, ``y_i <= L_i``, then the rows); and ``(N,)`` the polytopes to slice instead
+    (more than ``_EXACT_SYSTEMS_PER_POLYTOPE`` doubtful systems, or the most of them when all of
+    them need more than ``EXACT_SYSTEMS_MAX``; none of their vertices are returned).
 
-    Raises
-    ------
-    RequestTooLarge
-        When more than ``EXACT_SYSTEMS_MAX`` systems need rational arithmetic.
     """
     N, h, n = a.shape
     m = 2 * n + h
     points, owners, tights = [], [], []
     doubtful = np.zeros(N, dtype=bool)
     # Decided once it is known which polytopes are doubtful: the systems with a close slack or
-    # ill-conditioned (with the constraints to decide exactly, the float solution and incidences),
-    # and the systems singular in floating point, by size k.
-    close: list[tuple[_Systems, NDArray[np.bool_], NDArray[np.float64], NDArray[np.bool_]]] = []
+    # ill-conditioned (with the constraints to decide exactly), and the systems singular in
+    # floating point, by size k.
+    exact_sets: list[tuple[_Systems, NDArray[np.bool_]]] = []
     singular: list[_Systems] = []
+    close: list[tuple[_Systems, NDArray[np.bool_], NDArray[np.float64], NDArray[np.bool_]]] = []
+    narrow = _narrow(a)
     for k in range(min(n, h) + 1):
         for block in _candidate_systems(a, c, L, k):
             for start in range(0, len(block.poly), _SOLVE_CHUNK):
@@ -767,12 +947,21 @@ def _classified_vertices(
                 y, slack, regular, condition = _float_solutions(a, c, L, s)
                 own = s.own(n, m)
                 lowest = slack.min(axis=1)
-                good = regular & (condition <= CONDITION_MAX)
+                magnitude = np.abs(slack)
+                # A solution off its own constraints by more than rounding (an unrefined one far
+                # outside, or a failed solve) is no vertex to trust: if it may be one, decide it exactly.
+                solved = ~np.any(own & (magnitude >= INCIDENCE_CLEAR_RTOL), axis=1)
+                good = regular & (condition <= CONDITION_MAX) & solved
                 near = good & (lowest >= -INCIDENCE_CLEAR_RTOL)
                 ill = regular & ~good & (lowest >= -(INCIDENCE_CLEAR_RTOL + 1e-14 * condition))
-                magnitude = np.abs(slack)
+                # Every other slack below INCIDENCE_CLEAR_RTOL, however small, is decided exactly: at
+                # small mu distinct vertices lie ~1e-8 apart, ~1e-16 off each other's constraints,
+                # which floating point cannot tell from a vertex on them (issue 11).
                 small = ~own & near[:, None] & (magnitude < INCIDENCE_CLEAR_RTOL)
-                gray = small & (magnitude > INCIDENCE_TIGHT_RTOL)
+                # Every close slack of a narrow polytope is decided exactly (at small mu distinct
+                # vertices lie ~1e-8 apart, ~1e-16 off each other's constraints: issue 11); in a
+                # wide one a slack within INCIDENCE_TIGHT_RTOL is rounding (see the docstring).
+                gray = small & (narrow[s.poly][:, None] | (magnitude > INCIDENCE_TIGHT_RTOL))
                 doubtful[s.poly[gray.any(axis=1) | ill]] = True
                 has_small = small.any(axis=1)
                 clear = np.flatnonzero(near & ~has_small)  # every other slack is beyond +INCIDENCE_CLEAR_RTOL
@@ -785,7 +974,6 @@ def _classified_vertices(
                     close.append((s.take(later), exact, y[later], own[later] | small[later]))
                 if k:
                     singular.append(s.take(np.flatnonzero(~regular)))
-    exact_sets: list[tuple[_Systems, NDArray[np.bool_]]] = []
     for s, exact, y, tight in close:
         clear = ~doubtful[s.poly]
         points.append(y[clear])  # within INCIDENCE_TIGHT_RTOL of every close constraint
@@ -798,13 +986,22 @@ def _classified_vertices(
             pattern = a[s.poly[:, None, None], s.rows[:, :, None], s.free[:, None, :]] != 0
             s = s.take(np.flatnonzero(_structurally_regular(pattern)))
             exact_sets.append((s, np.ones((len(s.poly), m), dtype=bool)))
-    total = sum(len(s.poly) for s, _ in exact_sets)
-    if total > EXACT_SYSTEMS_MAX:
-        raise RequestTooLarge(
-            f"the exact volumes of {int(doubtful.sum())} failing sets in {n} dimensions with up to {h} rows need "
-            f"{total:,} vertex systems solved in rational arithmetic (limit {EXACT_SYSTEMS_MAX:,.0f}, about 30 s); "
-            "use fewer fingers"
-        )
+    # A failing set with many doubtful systems (exact degeneracy: mu = 0, coincident rows) is
+    # sliced instead: slicing is exact whatever the degeneracy, and cheaper than that many
+    # systems in rational arithmetic.
+    per_polytope = np.zeros(N, dtype=np.intp)
+    for s, _ in exact_sets:
+        np.add.at(per_polytope, s.poly, 1)
+    sliced = per_polytope > _EXACT_SYSTEMS_PER_POLYTOPE
+    if per_polytope[~sliced].sum() > EXACT_SYSTEMS_MAX:
+        # Bounded time and memory: the sets with the most systems are sliced too.
+        order = np.argsort(np.where(sliced, 0, per_polytope), kind="stable")
+        sliced[order[np.cumsum(np.where(sliced, 0, per_polytope)[order]) > EXACT_SYSTEMS_MAX]] = True
+    if sliced.any():
+        for index, owner_part in enumerate(owners):
+            keep = ~sliced[owner_part]
+            points[index], owners[index], tights[index] = points[index][keep], owner_part[keep], tights[index][keep]
+        exact_sets = [(s.take(np.flatnonzero(~sliced[s.poly])), exact[~sliced[s.poly]]) for s, exact in exact_sets]
     for s, exact in exact_sets:
         if not len(s.poly):
             continue
@@ -817,12 +1014,17 @@ def _classified_vertices(
     X = np.concatenate(points) if points else np.zeros((0, n))
     owner = np.concatenate(owners) if owners else np.zeros(0, dtype=np.intp)
     tight = np.concatenate(tights) if tights else np.zeros((0, m), dtype=bool)
-    return np.clip(X, 0.0, L[owner]), owner, tight
+    return np.clip(X, 0.0, L[owner]), owner, tight, sliced
 
 
 #: Systems solved at once in floating point, and in rational arithmetic (bounded memory).
 _SOLVE_CHUNK = 1 << 16
 _EXACT_CHUNK = 4096
+#: Doubtful systems of one failing set above which it is sliced instead. Rational arithmetic
+#: decides about 60,000 systems a second; slicing one 4-D set costs from about as much as 3,000 of
+#: them (mu = 0, 0.4 s for the 24 sets of a hexagon) to many times more where hyperplanes nearly
+#: coincide (mu = 1e-8: every vertex height is a breakpoint; 4.8 s against 0.04 s exactly).
+_EXACT_SYSTEMS_PER_POLYTOPE = 3000
 
 
 def _structurally_regular(pattern: NDArray[np.bool_]) -> NDArray[np.bool_]:
@@ -883,9 +1085,12 @@ def _exact_decisions(
         p = s.poly
         S = len(p)
         E = scale[p]
-        A = _as_integers(a[p], E[:, None, None])  # (S, h, n): a 2^E
-        C = _as_integers(c[p], 2 * E[:, None])  # (S, h): c 2^2E
-        Lh = _as_integers(L[p], E[:, None])  # (S, n): L 2^E
+        # Each polytope's data converted once (many systems share one), then shared by reference.
+        polys, inverse = np.unique(p, return_inverse=True)
+        E_p = scale[polys]
+        A = _as_integers(a[polys], E_p[:, None, None])[inverse]  # (S, h, n): a 2^E
+        C = _as_integers(c[polys], 2 * E_p[:, None])[inverse]  # (S, h): c 2^2E
+        Lh = _as_integers(L[polys], E_p[:, None])[inverse]  # (S, n): L 2^E
         index = np.arange(S)[:, None]
         V = np.where(s.top > 0, Lh[index, s.fixed], 0).astype(object)  # (S, n - k): fixed Y = y 2^E
         if k:
@@ -906,19 +1111,28 @@ def _exact_decisions(
         P = np.empty((S, n), dtype=object)  # Y_i = P_i / D
         P[index, s.fixed] = V * D[:, None]
         P[index, s.free] = P_free
-        sign = np.where(D < 0, -1, 1).astype(object)[:, None]
-        slack = np.empty((S, m), dtype=object)  # exact slacks times |D| (and a power of two)
-        slack[:, :n] = P * sign
-        slack[:, n : 2 * n] = (Lh * D[:, None] - P) * sign
-        rows_part = C * D[:, None]
-        for i in range(n):
-            rows_part = rows_part - A[:, :, i] * P[:, None, i]
-        slack[:, 2 * n :] = rows_part * sign
         own = s.own(n, m)
         flags = doubt[start : start + S] & ~own
         decided[start : start + S] = flags.sum(axis=1)
-        negative = np.where(flags, slack < 0, False)
-        zero = np.where(flags, slack == 0, False)
+        # Exact slacks times D (and a power of two), of the flagged constraints only.
+        si, sj = np.nonzero(flags)
+        slack: NDArray[np.object_] = np.empty(len(si), dtype=object)
+        lower = sj < n
+        slack[lower] = P[si[lower], sj[lower]]
+        upper = (sj >= n) & (sj < 2 * n)
+        iu, ju = si[upper], sj[upper] - n
+        slack[upper] = Lh[iu, ju] * D[iu] - P[iu, ju]
+        row = sj >= 2 * n
+        ir, jr = si[row], sj[row] - 2 * n
+        part = C[ir, jr] * D[ir]
+        for q in range(n):
+            part = part - A[ir, jr, q] * P[ir, q]
+        slack[row] = part
+        positive_D = np.greater(D[si], 0).astype(bool)
+        negative = np.zeros((S, m), dtype=bool)
+        negative[si, sj] = np.where(positive_D, np.less(slack, 0), np.greater(slack, 0)).astype(bool)
+        zero = np.zeros((S, m), dtype=bool)
+        zero[si, sj] = np.equal(slack, 0).astype(bool)
         kept = np.flatnonzero(regular & ~negative.any(axis=1))
         if not len(kept):
             continue
@@ -1039,22 +1253,22 @@ def polytope_volumes(
 
     Returns
     -------
-    ``(N,)`` volumes (0 for empty or flat polytopes).
-
-    Raises
-    ------
-    RequestTooLarge
-        When the work is estimated beyond about 30 s or 1 GB (``TRIANGULATION_WORK_MAX``,
-        ``EXACT_SYSTEMS_MAX``).
+    ``(N,)`` volumes (0 for empty or flat polytopes). Failing sets whose doubtful decisions would
+    take too many systems in rational arithmetic are sliced instead (exact too).
     """
     a = np.asarray(a, dtype=float)
     c = np.asarray(c, dtype=float)
     L = np.asarray(L, dtype=float)
     N, h, n = a.shape
+    if n == 2 and np.all(a >= 0):
+        return _down_closed_areas(a, c, L)
     if n <= 3:
         return slice_volumes(a, c, L)
-    X, owner, tight = _classified_vertices(a, c, L, resolved)
-    return _pulling_volumes(_merged_by_incidence(X, owner, tight, N), N, n)
+    X, owner, tight, sliced = _classified_vertices(a, c, L, resolved)
+    volumes = _pulling_volumes(_merged_by_incidence(X, owner, tight, N), N, n)
+    if sliced.any():
+        volumes[sliced] = slice_volumes(a[sliced], c[sliced], L[sliced])
+    return volumes
 
 
 # ============================================================================ one candidate
@@ -1080,11 +1294,14 @@ def representable_box_volume(lengths: ArrayLike, scale: float) -> float:
 def region_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: float) -> float:
     """Exact ``volume / prod(L)`` of one region: the fast path for ``Region.fill_fraction``.
 
-    The same computation as :func:`region_volumes` (same pruning, vertices and slicing or
-    triangulation), arranged for one candidate: both failing sets go through the enumeration
-    together, padded to one number of rows (a padding row ``0 . y <= 1`` is never active and
-    makes its systems singular), and the implied-row test runs only when there are enough rows to
-    pay for it. Everything is in units of ``scale``, so the answer does not depend on it.
+    With 2 to 4 edges the failing sets are clipped out of the unit cube in plain floats
+    (:func:`_clipped_fill_fraction`): with 2 or 3 their oriented boundaries, exact to rounding by
+    construction; with 4 a polytope whose vertices and volume (Lawrence's formula, with a bound on
+    its rounding) are then certified. What the certificate cannot vouch for (narrow failing sets at
+    small ``mu``, ill-conditioned vertices), and more edges, go through the enumeration of
+    :func:`region_volumes` (same pruning, vertices and slicing or triangulation, arranged for one
+    candidate). Both are exact to rounding, in units in which the answer does not depend on
+    ``scale``.
 
     Parameters
     ----------
@@ -1103,6 +1320,21 @@ def region_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: 
     ------
     ValueError
         When ``A`` has entries of both signs.
+    """
+    fraction = _clipped_fill_fraction(A, b, lengths)
+    if fraction is not None:
+        return fraction
+    return _enumerated_fill_fraction(A, b, lengths, scale)
+
+
+def _enumerated_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, scale: float) -> float:
+    """:func:`region_fill_fraction` by the enumeration of :func:`region_volumes`, for one candidate.
+
+    The same pruning, vertices and slicing or triangulation, arranged for one candidate: both
+    failing sets go through the enumeration together, padded to one number of rows (a padding row
+    ``0 . y <= 1`` is never active and makes its systems singular), and the implied-row test runs
+    only when there are enough rows to pay for it. Everything is in units of ``scale``, so the
+    answer does not depend on it.
     """
     A = np.asarray(A, dtype=float)
     n, J = A.shape
@@ -1275,3 +1507,622 @@ def _lean_down_closed_volumes(
     )
     area = np.sum(step * lengths(rem), axis=-1)  # (N, S, 2)
     return np.sum(width * np.sum(weights * area, axis=-1), axis=1)
+
+
+# ---------------------------------------------------------------------------- certified clipping
+# One region at a time, plain floats beat numpy's call overhead on sets this small. Floats decide
+# on which side of a row each vertex lies, and cannot always tell (issue 11); what they decide
+# must not matter. In 2 and 3 dimensions the clipping keeps the set's oriented boundary (faces as
+# vertex cycles, each cut edge's new vertex shared by its two faces, the cap chained from the cut
+# edges), so it stays a closed surface whatever the signs, and whatever a sign or an interpolation
+# gets wrong lies within rounding of the cutting row: the signed volume is exact to rounding (no
+# tolerance, no certificate). In 4 dimensions the clipping only proposes a polytope (keyed by
+# constraints, cheaper than a boundary of 3-D faces) and a certificate, one batch of array
+# operations for both failing sets, proves it is the failing set's: every proposed vertex is
+# within its conditioning of the vertex of its own constraints, which clears every other
+# constraint; each of its edges leads to another proposed vertex, so (the graph of a polytope
+# being connected) none is missing. Its rows are first pushed out by ~1e-11 (by different
+# amounts), which makes the polytope simple and splits a vertex where more than ``n`` constraints
+# of the data meet into a cluster the certificate can tell apart; the volume is evaluated back at
+# the data's rows by Lawrence's formula (a polynomial in the push). What the certificate cannot
+# vouch for (narrow failing sets at small ``mu``, ill-conditioned vertices) returns None, for the
+# enumeration.
+
+#: Numbers of edges whose regions are clipped (with more edges: the enumeration).
+_CLIPPED_DIMENSIONS = (2, 3, 4)
+#: Rows are pushed out by ``CLIP_PUSH_RTOL * (1 + w_j)`` (``w_j`` in ``[0, 1)``, distinct) before
+#: clipping (the certificate needs the pushed polytope's vertices ``>> rounding * condition`` apart,
+#: and the push small enough for the polynomial back to the data to be short); the ``w_j`` are
+#: ``j * g mod 1`` (``j = 1, 2, ...``), for one of these ``g``, and the other when the first leaves
+#: a degenerate vertex of the data unsplit.
+_CLIP_PUSH_STEPS = ((math.sqrt(5.0) - 1.0) / 2.0, math.sqrt(2.0) - 1.0)
+#: Generic directions tried in Lawrence's formula (the one with the smallest bound is used).
+_LAWRENCE_DIRECTIONS = 12
+#: Vertex budget of one clipping (beyond: the enumeration).
+_CLIP_VERTICES_MAX = 4000
+#: Up to this many hyperplanes the rows are made in plain floats (beyond: arrays are faster).
+_PLAIN_ROWS_MAX = 6
+#: The unit roundoff of a float.
+_UNIT_ROUNDOFF = 2.0**-53
+#: Two-point Gauss-Legendre nodes on [0, 1] (weights 1/2).
+_GAUSS_2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
+
+#: Rows of a failing set in unit-cube coordinates: unit normal ``a >= 0`` and offset ``c >= 0``.
+_Rows = list[tuple[tuple[float, ...], float]]
+#: The same with ``a . (1, ..., 1)``, the most the row's left side takes in the cube.
+_CubeRows = list[tuple[tuple[float, ...], float, float]]
+
+
+class _Uncertified(Exception):
+    """A clipping, or its volume, that the certificate cannot vouch for (other pushes may do)."""
+
+
+class _IllConditioned(_Uncertified):
+    """A vertex system too ill-conditioned for the certificate, whatever the push."""
+
+
+def _clipped_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike) -> float | None:
+    """:func:`region_fill_fraction` by clipping, or None where it defers to the enumeration.
+
+    In coordinates ``z = l / L`` (and ``z = 1 - l / L`` for ``{s g >= 0}``) both failing sets are
+    ``{z in [0, 1]^n : a_j . z <= c_j}`` with unit ``a_j >= 0``, and their volumes are fractions of
+    the box. Rows implied by the pivot are dropped; a set of one row in up to 3 dimensions has a
+    closed form (:func:`_one_row_fraction`), the others are clipped: in 2 and 3 dimensions exactly
+    (:func:`_clipped_area`, :func:`_clipped_volume`), in 4 certified (:func:`_clip_cube`,
+    :func:`_certified_volumes`).
+    """
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 2:
+        return None
+    n, J = A.shape
+    if n not in _CLIPPED_DIMENSIONS or J == 0:
+        return None
+    both = _unit_cube_rows(A, b, lengths)
+    if both is None:
+        return None
+    down, up = both
+    failing = 0.0
+    clipped: list[_Rows] = []
+    for rows in (down, up):
+        if min([c for _, c, _ in rows]) < 0.0:
+            continue  # empty
+        cutting = [row for row in rows if row[1] < row[2]]
+        if not cutting:
+            return 0.0  # every placement fails
+        if len(cutting) > 1 and n <= 3:
+            cutting = _without_implied(cutting)  # for the closed form
+        if len(cutting) == 1 and n <= 3:
+            a, c, _ = cutting[0]
+            failing += _one_row_fraction(sorted(a), c)
+            continue
+        deepest: dict[tuple[float, ...], float] = {}  # rows of one normal: the smallest offset
+        for a, c, _ in cutting:
+            if c < deepest.get(a, math.inf):
+                deepest[a] = c
+        ordered = sorted(deepest.items(), key=lambda row: row[1])  # deep cuts first
+        if n == 2:
+            failing += _clipped_area(ordered)
+        elif n == 3:
+            try:
+                failing += _clipped_volume(ordered)
+            except _Uncertified:
+                return None
+        else:
+            clipped.append(ordered)
+    for step in _CLIP_PUSH_STEPS if clipped else (0.0,):
+        try:
+            sets = [(rows, *_clip_cube(rows, n, step)) for rows in clipped]
+            total = failing + (float(_certified_volumes(sets, n).sum()) if sets else 0.0)
+        except _IllConditioned:
+            return None
+        except _Uncertified:
+            continue
+        fraction = 1.0 - total
+        return 0.0 if fraction <= VOLUME_ZERO_RTOL else fraction
+    return None
+
+
+def _unit_cube_rows(A: NDArray[np.float64], b: ArrayLike, lengths: ArrayLike) -> tuple[_CubeRows, _CubeRows] | None:
+    """Both failing sets' rows ``(a, c, a . 1)`` in unit-cube coordinates, or None (non-finite data, zero rows).
+
+    ``{s g < 0} = {a . z < -sb}``; ``{s g > 0}`` is, in ``z -> 1 - z``, ``{a . z < a . 1 + sb}``, with
+    ``a = s A_j * L / |s A_j * L|`` and ``sb = s b_j / |s A_j * L|``. Plain floats for a few rows,
+    arrays for more (the same operations, the same numbers).
+
+    Raises
+    ------
+    ValueError
+        When ``A`` has entries of both signs.
+    """
+    n, J = A.shape
+    if J <= _PLAIN_ROWS_MAX:
+        columns = A.T.tolist()
+        L = np.asarray(lengths, dtype=float).ravel().tolist()
+        offsets = np.asarray(b, dtype=float).ravel().tolist()
+        if len(L) != n or len(offsets) != J:
+            return None
+        biggest = max([max(map(abs, column)) for column in columns])
+        if not (math.isfinite(biggest) and all(map(math.isfinite, L)) and all(map(math.isfinite, offsets))):
+            return None
+        s = -1.0 if sum(map(sum, columns)) < 0.0 else 1.0
+        down: _CubeRows = []
+        up: _CubeRows = []
+        for column, offset in zip(columns, offsets, strict=True):
+            row = [s * x for x in column]
+            if min(row) < -SIGN_RTOL * biggest:
+                raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+            row = [x * length if x > 0.0 else 0.0 for x, length in zip(row, L, strict=True)]
+            norm = math.sqrt(sum([x * x for x in row]))
+            if not norm > 0.0:
+                return None
+            a = tuple([x / norm for x in row])
+            reach = sum(a)
+            sb = s * offset / norm
+            down.append((a, -sb, reach))
+            up.append((a, reach + sb, reach))
+        return down, up
+    L_ = np.asarray(lengths, dtype=float).ravel()
+    b_ = np.asarray(b, dtype=float).ravel()
+    if (
+        L_.shape != (n,)
+        or b_.shape != (J,)
+        or not (np.isfinite(A).all() and np.isfinite(L_).all() and np.isfinite(b_).all())
+    ):
+        return None
+    s = -1.0 if A.sum() < 0.0 else 1.0
+    rows_ = A.T * s
+    if rows_.min() < -SIGN_RTOL * np.abs(rows_).max():
+        raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+    rows_ = np.maximum(rows_, 0.0) * L_
+    norms = np.sqrt(np.einsum("jn,jn->j", rows_, rows_))
+    if not norms.min() > 0.0:
+        return None
+    rows_ /= norms[:, None]
+    reaches = rows_.sum(axis=1)
+    sb_ = s * b_ / norms
+    normals = list(map(tuple, rows_.tolist()))
+    reach_list = reaches.tolist()
+    return (
+        list(zip(normals, (-sb_).tolist(), reach_list, strict=True)),
+        list(zip(normals, (reaches + sb_).tolist(), reach_list, strict=True)),
+    )
+
+
+def _without_implied(rows: _CubeRows) -> _CubeRows:
+    """The rows ``(a, c, a . 1)`` not implied by the pivot, the row leaving the least of the diagonal.
+
+    Row ``j`` goes when ``max{a_j . z : z in [0, 1]^n, a_k . z <= c_k}`` (a fractional knapsack,
+    filled greedily by ``a_ji / a_ki``) is below ``c_j`` by ``IMPLIED_UNIT_RTOL``: it cuts nothing.
+    """
+    pivot = min(rows, key=lambda row: row[1] / row[2])
+    ak, ck, _ = pivot
+    free = [i for i, x in enumerate(ak) if x <= 0.0]
+    kept = [pivot]
+    for row in rows:
+        if row is pivot:
+            continue
+        aj, cj, _ = row
+        best = sum([aj[i] for i in free])
+        room = ck
+        for ratio, i in sorted([(aj[i] / ak[i], i) for i in range(len(ak)) if ak[i] > 0.0], reverse=True):
+            if ratio <= 0.0 or room <= 0.0:
+                break
+            take = min(1.0, room / ak[i])
+            best += take * aj[i]
+            room -= take * ak[i]
+        if not best < cj - IMPLIED_UNIT_RTOL:
+            kept.append(row)
+    return kept
+
+
+def _square_fraction(w1: float, w2: float, c: float) -> float:
+    """Area of ``{u in [0, 1]^2 : w1 u1 + w2 u2 <= c}`` for ``0 <= w1 <= w2`` (:func:`_unit_square_fraction`)."""
+    if w1 > 0.0:
+        p = min(max((c - w2) / w1, 0.0), 1.0)
+        q = min(max(c / w1, 0.0), 1.0)
+        return p + (q - p) * min(max((c - 0.5 * w1 * (p + q)) / w2, 0.0), 1.0)
+    if w2 > 0.0:
+        return min(max(c / w2, 0.0), 1.0)
+    return 1.0 if c >= 0.0 else 0.0
+
+
+def _one_row_fraction(w: list[float], c: float) -> float:
+    """``vol{u in [0, 1]^n : w . u <= c}`` for sorted ``w >= 0``, ``n`` = 2 or 3 (:func:`_unit_box_fraction`).
+
+    In 3 dimensions the area over ``u_3 = t`` is quadratic between the breakpoints where
+    ``c - w_3 t`` is a subset sum of ``w_1, w_2``: two Gauss-Legendre nodes per segment are exact,
+    and every term is nonnegative (no inclusion-exclusion).
+    """
+    if len(w) == 2:
+        return _square_fraction(w[0], w[1], c)
+    w1, w2, w3 = w
+    points = sorted([0.0, 1.0] + [min(max((c - s) / w3, 0.0), 1.0) for s in (0.0, w1, w2, w1 + w2)])
+    g1, g2 = _GAUSS_2
+    total = 0.0
+    for lo, hi in itertools.pairwise(points):
+        width = hi - lo
+        if width > 0.0:
+            first = _square_fraction(w1, w2, c - w3 * (lo + g1 * width))
+            total += 0.5 * width * (first + _square_fraction(w1, w2, c - w3 * (lo + g2 * width)))
+    return total
+
+
+def _clipped_area(rows: _Rows) -> float:
+    """``area{z in [0, 1]^2 : a_j . z <= c_j}`` by clipping the square's counterclockwise boundary.
+
+    Each row keeps the vertices on its side and puts one new vertex on each edge it crosses; the
+    area is the shoelace sum. Whatever a rounded sign decides moves the boundary only within
+    rounding of the row, so the area is exact to rounding.
+    """
+    polygon = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+    for (a0, a1), c in rows:
+        slacks = [a0 * p + a1 * q - c for p, q in polygon]
+        if max(slacks) <= 0.0:
+            continue
+        clipped = []
+        previous, sp = polygon[-1], slacks[-1]
+        for point, sv in zip(polygon, slacks, strict=True):
+            if (sp > 0.0) != (sv > 0.0):
+                t = sp / (sp - sv)
+                clipped.append((previous[0] + t * (point[0] - previous[0]), previous[1] + t * (point[1] - previous[1])))
+            if sv <= 0.0:
+                clipped.append(point)
+            previous, sp = point, sv
+        if not clipped:
+            return 0.0
+        polygon = clipped
+    total = 0.0
+    x0, y0 = polygon[-1]
+    for x1, y1 in polygon:
+        total += x0 * y1 - x1 * y0
+        x0, y0 = x1, y1
+    return 0.5 * total
+
+
+#: The unit cube's vertices (``x + 2 y + 4 z``) and faces, each a counterclockwise cycle seen from
+#: outside, labelled by its constraint (``z_i >= 0``: ``i``, ``z_i <= 1``: ``3 + i``).
+_CUBE_VERTICES = tuple((float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1)) for c in range(8))
+_CUBE_FACES = (
+    (0, (0, 4, 6, 2)),
+    (3, (1, 3, 7, 5)),
+    (1, (0, 1, 5, 4)),
+    (4, (2, 6, 7, 3)),
+    (2, (0, 2, 3, 1)),
+    (5, (4, 5, 7, 6)),
+)
+
+
+def _clipped_volume(rows: _Rows) -> float:
+    """``vol{z in [0, 1]^3 : a_j . z <= c_j}`` by clipping the cube's oriented boundary.
+
+    Each row classifies every vertex once by the sign of its slack; every face keeps its vertices
+    on the row's side and, on each edge it crosses, the edge's new vertex (shared with the other
+    face of that edge). A face's cut leaves it on an exit and resumes on an entry; the cap runs
+    each entry to its exit, so every point is entered and left once and the caps close into
+    cycles: the boundary stays closed and oriented whatever the signs were. Anything a rounded
+    sign or interpolation gets wrong lies within rounding of that row, so the signed volume
+    ``sum det(p, q, r) / 6`` over the faces' fans (faces through the corner 0 add nothing) is exact
+    to rounding, however narrow the set.
+
+    Raises
+    ------
+    _Uncertified
+        Beyond ``_CLIP_VERTICES_MAX`` vertices (or if a cap did not close).
+    """
+    X = list(_CUBE_VERTICES)
+    faces: list[tuple[int, tuple[int, ...]]] = list(_CUBE_FACES)
+    alive = list(range(8))
+    for label, ((a0, a1, a2), c) in enumerate(rows, start=6):
+        slack = {}
+        for v in alive:
+            x, y, z = X[v]
+            slack[v] = a0 * x + a1 * y + a2 * z - c
+        if max(slack.values()) <= 0.0:
+            continue
+        cut: dict[tuple[int, int], int] = {}
+        kept: list[tuple[int, tuple[int, ...]]] = []
+        cap: dict[int, int] = {}
+        for face, cycle in faces:
+            outside = [slack[v] > 0.0 for v in cycle]
+            if not any(outside):
+                kept.append((face, cycle))
+                continue
+            if all(outside):
+                continue
+            clipped: list[int] = []
+            exits = []
+            previous = cycle[-1]
+            sp = slack[previous]
+            for v in cycle:
+                sv = slack[v]
+                if (sp > 0.0) != (sv > 0.0):
+                    key = (previous, v) if previous < v else (v, previous)
+                    w = cut.get(key)
+                    if w is None:
+                        t = sp / (sp - sv)
+                        xp, xv = X[previous], X[v]
+                        w = len(X)
+                        X.append(
+                            (xp[0] + t * (xv[0] - xp[0]), xp[1] + t * (xv[1] - xp[1]), xp[2] + t * (xv[2] - xp[2]))
+                        )
+                        cut[key] = w
+                    if sv > 0.0:
+                        exits.append(len(clipped))
+                    clipped.append(w)
+                if sv <= 0.0:
+                    clipped.append(v)
+                previous, sp = v, sv
+            for i in exits:
+                cap[clipped[(i + 1) % len(clipped)]] = clipped[i]  # from the next entry back to this exit
+            kept.append((face, tuple(clipped)))
+        if not kept:
+            return 0.0
+        while cap:
+            start, following = cap.popitem()
+            ring = [start]
+            while following != start:
+                ring.append(following)
+                following = cap.pop(following, -1)
+                if following < 0:
+                    raise _Uncertified  # cannot happen: every cut point is entered and left once
+            kept.append((label, tuple(ring)))
+        faces = kept
+        alive = [v for v in alive if slack[v] <= 0.0] + list(cut.values())
+        if len(X) > _CLIP_VERTICES_MAX:
+            raise _Uncertified
+    total = 0.0
+    for face, cycle in faces:
+        if face < 3:
+            continue  # on z_i = 0, through the corner
+        p = X[cycle[0]]
+        q = X[cycle[1]]
+        for v in cycle[2:]:
+            r = X[v]
+            total += (
+                p[0] * (q[1] * r[2] - q[2] * r[1])
+                - p[1] * (q[0] * r[2] - q[2] * r[0])
+                + p[2] * (q[0] * r[1] - q[1] * r[0])
+            )
+            q = r
+    return total / 6.0
+
+
+@cache
+def _unit_cube(
+    n: int,
+) -> tuple[
+    tuple[tuple[float, ...], ...], tuple[int, ...], tuple[tuple[int, ...], ...], tuple[tuple[int, tuple[int, int]], ...]
+]:
+    """The unit cube as a simple polytope: vertices, constraint masks, constraints and edges.
+
+    Constraint ``i`` is ``z_i >= 0``, ``n + i`` is ``z_i <= 1``. An edge is keyed by the mask of its
+    ``n - 1`` constraints and holds its two vertices.
+    """
+    X, masks, tight = [], [], []
+    for corner in range(1 << n):
+        X.append(tuple(float((corner >> i) & 1) for i in range(n)))
+        constraints = tuple(i + n * ((corner >> i) & 1) for i in range(n))
+        tight.append(constraints)
+        masks.append(sum(1 << i for i in constraints))
+    ends: dict[int, list[int]] = {}
+    for v, constraints in enumerate(tight):
+        for i in constraints:
+            ends.setdefault(masks[v] - (1 << i), []).append(v)
+    edges = tuple((key, (pair[0], pair[1])) for key, pair in ends.items())
+    return tuple(X), tuple(masks), tuple(tight), edges
+
+
+@cache
+def _box_table(n: int) -> tuple[tuple[float, ...], ...]:
+    """The cube's constraints as rows ``(normal, offset, pushed offset)``: ``-z_i <= 0``, ``z_i <= 1``."""
+    lower = [tuple(-1.0 if k == i else 0.0 for k in range(n)) + (0.0, 0.0) for i in range(n)]
+    return tuple(lower + [tuple(1.0 if k == i else 0.0 for k in range(n)) + (1.0, 1.0) for i in range(n)])
+
+
+@cache
+def _lawrence_directions(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Fixed random unit directions ``xi`` (columns) and ``<xi, (1/2, ..., 1/2)>``, read-only."""
+    Z = np.random.default_rng(20240611 + n).standard_normal((n, _LAWRENCE_DIRECTIONS))
+    Z /= np.linalg.norm(Z, axis=0)
+    center = 0.5 * Z.sum(axis=0)
+    Z.setflags(write=False)
+    center.setflags(write=False)
+    return Z, center
+
+
+def _clip_cube(rows: _Rows, n: int, step: float) -> tuple[list[tuple[float, ...]], list[tuple[int, ...]], list[float]]:
+    """Double description of the unit cube cut by the pushed rows, in plain floats (used for 4-D).
+
+    Row ``j`` (constraint ``2n + j``), pushed out by ``CLIP_PUSH_RTOL * (1 + (j + 1) * step mod 1)``,
+    classifies every vertex once by the sign of its slack; each edge from a kept vertex ``u`` to a
+    cut one ``v`` gets the new vertex ``u + t (v - u)`` on the row, whose constraints are the edge's
+    and the row's. The polytope stays simple, so edges are keyed by their ``n - 1`` constraints; a
+    new key must close on exactly two new vertices (else, a slack's sign was rounding: refused).
+
+    Returns
+    -------
+    The vertices, the constraints of each (``n`` indices) and the push of each row.
+
+    Raises
+    ------
+    _Uncertified
+        When the clipping is not a simple polytope, or has more than ``_CLIP_VERTICES_MAX`` vertices.
+    """
+    X0, masks0, tight0, edges0 = _unit_cube(n)
+    X = list(X0)
+    masks = list(masks0)
+    tight = list(tight0)
+    edges = dict(edges0)
+    alive = list(range(len(X)))
+    points: list[tuple[float, ...]] | tuple[tuple[float, ...], ...] = X0
+    slack = [0.0] * len(X)  # by vertex, of the current row (for the alive ones)
+    pushes = []
+    k = 2 * n
+    for j, (a, c) in enumerate(rows):
+        push = CLIP_PUSH_RTOL * (1.0 + ((j + 1) * step) % 1.0)
+        pushes.append(push)
+        cp = c + push
+        if n == 4:
+            a0, a1, a2, a3 = a
+            slacks = [a0 * p + a1 * q + a2 * r + a3 * w - cp for p, q, r, w in points]
+        else:
+            slacks = [sum([x * y for x, y in zip(a, point, strict=True)]) - cp for point in points]
+        if max(slacks) > 0.0:
+            for v, value in zip(alive, slacks, strict=True):
+                slack[v] = value
+            keep = []
+            created: dict[int, int] = {}  # new key -> its first vertex, -1 once closed
+            bit = 1 << k
+            first_new = len(X)
+            for v, sv in zip(alive, slacks, strict=True):
+                if sv <= 0.0:
+                    keep.append(v)
+                    continue
+                mv = masks[v]
+                tv = tight[v]
+                xv = X[v]
+                for position, i in enumerate(tv):
+                    key = mv - (1 << i)
+                    first, second = edges[key]
+                    u = second if first == v else first
+                    su = slack[u]
+                    if su > 0.0:
+                        continue  # both ends cut: the edge goes
+                    t = su / (su - sv)
+                    w = len(X)
+                    xu = X[u]
+                    if n == 4:
+                        p0, p1, p2, p3 = xu
+                        X.append(
+                            (p0 + t * (xv[0] - p0), p1 + t * (xv[1] - p1), p2 + t * (xv[2] - p2), p3 + t * (xv[3] - p3))
+                        )
+                    else:
+                        X.append(tuple([p + t * (q - p) for p, q in zip(xu, xv, strict=True)]))
+                    base = key + bit
+                    masks.append(base)
+                    others = tv[:position] + tv[position + 1 :]
+                    tight.append(others + (k,))
+                    edges[key] = (u, w)
+                    for x in others:
+                        new = base - (1 << x)
+                        partner = created.get(new)
+                        if partner is None:
+                            created[new] = w
+                        elif partner >= 0:
+                            edges[new] = (partner, w)
+                            created[new] = -1
+                        else:
+                            raise _Uncertified  # a third vertex on one edge
+            if max(created.values()) >= 0:
+                raise _Uncertified  # an edge with one vertex
+            slack.extend([0.0] * (len(X) - first_new))
+            keep.extend(range(first_new, len(X)))
+            alive = keep
+            if len(alive) > _CLIP_VERTICES_MAX:
+                raise _Uncertified
+            points = [X[v] for v in alive]
+        k += 1
+    return list(points), [tight[v] for v in alive], pushes
+
+
+def _certified_volumes(
+    sets: list[tuple[_Rows, list[tuple[float, ...]], list[tuple[int, ...]], list[float]]], n: int
+) -> NDArray[np.float64]:
+    """Certified volumes of one or two clipped failing sets ``(rows, vertices, constraints, pushes)``.
+
+    For vertex ``v`` with system ``A_v z = c_v`` (its ``n`` constraints, pushed) and
+    ``kappa_v = ||A_v^-1||_F``: the clipped point is within ``kappa_v sqrt(n) r`` of the system's
+    solution (``r`` its largest residual, with rounding), so that solution is a vertex of the
+    pushed set when every other constraint of the set clears the point by more; with each edge of
+    every vertex leading to another (:func:`_clip_cube`), these are all the vertices. The data's
+    set has the same combinatorics (vertices moved back by ``A_v^-1`` times the pushes), up to
+    changes confined within ``CLIP_TYPE_CHANGE_MAX`` (else checked at the data). Its volume is
+    Lawrence's sum over the vertices, for a generic direction ``xi``,
+
+        vol = sum_v <xi, x_v - m>^n / (n! |det A_v| prod_i y_vi),   y_v = A_v^-T xi,
+
+    for the direction of the smallest first-order rounding bound, which must be below
+    ``LAWRENCE_ERROR_RTOL``.
+
+    Raises
+    ------
+    _IllConditioned
+        When a vertex system is singular or beyond ``CLIP_CONDITION_MAX``.
+    _Uncertified
+        When another check fails.
+    """
+    box = _box_table(n)
+    table: list[tuple[float, ...]] = []
+    points: list[tuple[float, ...]] = []
+    constraints: list[tuple[int, ...]] = []
+    starts = []
+    spans = []
+    for rows, X, tight, pushes in sets:
+        spans.append(len(table))
+        starts.append(len(points))
+        table += box
+        table += [a + (c, c + push) for (a, c), push in zip(rows, pushes, strict=True)]
+        points += X
+        constraints += tight
+    V = len(points)
+    data = np.array(table)
+    R = data[:, :n]
+    P = np.fromiter(itertools.chain.from_iterable(points), float, V * n).reshape(V, n)
+    index = np.fromiter(itertools.chain.from_iterable(constraints), np.intp, V * n).reshape(V, n)
+    if len(sets) == 2:
+        index[starts[1] :] += spans[1]
+    A = R[index]
+    try:
+        W = np.linalg.inv(A)
+    except np.linalg.LinAlgError:
+        raise _IllConditioned from None
+    kappa = np.sqrt(np.einsum("vij,vij->v", W, W))
+    worst = kappa.max()
+    if not worst <= CLIP_CONDITION_MAX:  # also NaN
+        raise _IllConditioned
+    # A slack a . z - c: n products and n sums of terms at most 2 (unit a, z in the cube).
+    rounding = 4.0 * (n + 2) * _UNIT_ROUNDOFF
+    S = P @ R.T - data[:, n + 1]
+    at = np.arange(V)[:, None]
+    residual = np.abs(S[at, index]).max()
+    S[at, index] = -np.inf
+    if len(sets) == 2:
+        first, second = starts[1], spans[1]
+        S[:first, second:] = -np.inf
+        S[first:, :second] = -np.inf
+    if not (S.max(axis=1) < kappa * (-math.sqrt(n) * (residual + rounding)) - rounding).all():
+        raise _Uncertified
+    moved = (W @ (data[:, n + 1] - data[:, n])[index][:, :, None])[:, :, 0]
+    x0 = P - moved
+    if worst * np.abs(moved).max() > CLIP_TYPE_CHANGE_MAX:
+        S0 = x0 @ R.T - data[:, n]
+        S0[at, index] = -np.inf
+        if len(sets) == 2:
+            S0[:first, second:] = -np.inf
+            S0[first:, :second] = -np.inf
+        if not (S0.max(axis=1) <= kappa * rounding).all():
+            raise _Uncertified
+    Xi, center = _lawrence_directions(n)
+    Y = W.transpose(0, 2, 1) @ Xi  # (V, n, K): -<xi, edge direction i> = y_i
+    H = x0 @ Xi - center  # <xi, x_v - (1/2, ..., 1/2)>
+    y = [Y[:, i] for i in range(n)]
+    size = [np.abs(yi) for yi in y]
+    product, small, big, power = y[0] * y[1], np.minimum(size[0], size[1]), np.maximum(size[0], size[1]), H
+    for i in range(2, n):
+        product = product * y[i]
+        small = np.minimum(small, size[i])
+        big = np.maximum(big, size[i])
+        power = power * H
+    quotient = power / (np.abs(np.linalg.det(A))[:, None] * product)  # <xi, x - m>^(n-1) / (|det A| prod y)
+    terms = np.add.reduceat(quotient * H, starts, axis=0)
+    # Relative rounding of a term: of <xi, x - m> (n times), of each y_i and of det A, each about
+    # (kappa + n) units, the y_i relative to the largest.
+    relative = n * (1.0 + math.sqrt(n)) + np.abs(H) * (n * big / small + 2 * n)
+    error = np.abs(quotient) * ((kappa + n)[:, None] * relative)
+    errors = np.add.reduceat(error, starts, axis=0)
+    best = np.argmin(errors, axis=1)
+    picked = np.arange(len(starts))
+    factorial = math.factorial(n)
+    if not errors[picked, best].max() * (_UNIT_ROUNDOFF / factorial) <= LAWRENCE_ERROR_RTOL:
+        raise _Uncertified
+    return terms[picked, best] / factorial

@@ -12,14 +12,16 @@ from pathlib import Path
 import numpy as np
 import oracles as o
 import pytest
-from helpers import PAPER_VERTICES, random_polygon
+from helpers import PAPER_VERTICES, integrated_volume, random_polygon
+from oracles.exact import exact_polytope_volume
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 import graspregion as gr
 from graspregion.contact import contact_batch
 from graspregion.hyperplanes import boundary_hyperplanes_batch
-from graspregion.volume import failing_volumes, region_fill_fraction, region_volume, region_volumes
+from graspregion.polytope import solve_small, solve_small_det
+from graspregion.volume import failing_volumes, polytope_volumes, region_fill_fraction, region_volume, region_volumes
 
 CASES = Path("/work/shared/cases")
 
@@ -87,6 +89,148 @@ def test_four_fingers_at_tiny_mu_where_qhull_failed():
     for k in range(min(2, len(combos))):  # exact 4-D enumeration is slow
         exact, box = exact_volume(shape, combos[k], 1e-8)
         assert abs(volumes[k] - exact) <= 1e-10 * box
+
+
+@pytest.mark.parametrize(
+    ("seed", "d", "scale", "edges"),
+    [(1, 5, 1.0, (0, 1, 2, 3)), (0, 5, 1e3, (0, 2, 3, 4)), (2, 7, 1.0, (1, 3, 4, 6))],
+    ids=["pentagon-1-was-zero", "pentagon-0-scaled-1e3", "heptagon-2"],
+)
+def test_four_fingers_at_mu_1e_8_against_exact(seed, d, scale, edges):
+    """Issue 11: at mu = 1e-8 distinct vertices of a failing set lie 1e-8 apart and ~1e-16 off each
+    other's constraints (once counted as incidences: a failing set of 1.14 boxes, a volume of 0), and
+    systems with determinants below 1e-10 were "solved" to det * x (vertices near the corner). The
+    volumes were 0.0, 0.314-0.377 and 0.1129 where the exact ones are 0.1142, 0.41835 and 0.1421."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(seed), d) * scale)
+    exact, box = exact_volume(shape, edges, 1e-8)
+    assert exact > 0.3 * box  # the sets that went wrong are far from empty or full
+    assert abs(gr.Candidate(shape, edges, 1e-8).region.volume - exact) <= 1e-10 * box
+    combos = np.array([edges])
+    _, _, volumes = batched(shape, combos, 1e-8)
+    assert abs(volumes[0] - exact) <= 1e-10 * box
+    analysis = gr.analyze(shape, 4, 1e-8)
+    index = [tuple(c.edges) for c in analysis.candidates].index(edges)
+    assert abs(analysis.volumes()[index] - exact) <= 1e-10 * box
+
+
+def test_four_fingers_at_mu_1e_8_reversed_heptagon_against_integral():
+    """Issue 11, the same heptagon clockwise: every candidate's volume (batched and one by one)
+    against the integral over its own hyperplanes (candidate (1, 2, 4, 6) gave 0.1144 for 0.1421)."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(2), 7)[::-1])
+    analysis = gr.analyze(shape, 4, 1e-8)
+    assert (1, 2, 4, 6) in [tuple(c.edges) for c in analysis.candidates]
+    for candidate, volume in zip(analysis.candidates, analysis.volumes(), strict=True):
+        A, b = candidate.hyperplanes
+        lengths = np.asarray(candidate.region.lengths)
+        box = float(np.prod(lengths))
+        reference = integrated_volume(A, b, lengths, samples=8000)
+        assert abs(volume - reference) <= 1e-3 * box, candidate.edges
+        assert abs(candidate.region.volume - volume) <= 1e-12 * box
+
+
+def test_a_regular_system_with_a_tiny_determinant_is_solved():
+    """A 3x3 vertex system of the heptagon's failing set at mu = 1e-8 (two rows 2e-10 apart,
+    determinant 7e-11 < SINGULAR_RTOL): solved with the caller's threshold it is the exact
+    solution to its condition (7e9) times rounding, not det * x; with SINGULAR_RTOL it is singular."""
+    M = np.array(
+        [
+            [0.02030874434454808, 0.7106270329157915, 0.0],
+            [0.7181765506402528, 0.1823635442405066, 0.6715400061370204],
+            [0.020308744502155494, 0.7106270331302552, 0.0],
+        ]
+    )
+    r = np.array([0.0689610112494875, 0.9241301336580262, 0.06896101127029963])
+    F = [[Fraction(float(v)) for v in row] for row in M]
+
+    def det3(rows):  # cyclic cofactor expansion along the first row, in fractions
+        return sum(
+            rows[0][k] * (rows[1][(k + 1) % 3] * rows[2][(k + 2) % 3] - rows[1][(k + 2) % 3] * rows[2][(k + 1) % 3])
+            for k in range(3)
+        )
+
+    D = det3(F)
+    exact = np.array(
+        [float(det3([[Fraction(float(r[i])) if j == col else F[i][j] for j in range(3)] for i in range(3)]) / D)
+         for col in range(3)]
+    )  # fmt: skip
+    x, regular, det = solve_small_det(M[None], r[None], 1e-15)
+    assert regular[0] and abs(det[0] - float(D)) <= 1e-15  # rounding of products of order 1
+    assert np.max(np.abs(x[0] - exact)) <= 7e9 * 1e-15 * np.max(np.abs(exact))
+    assert not solve_small(M[None], r[None])[1][0]
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_failing_sets_of_one_row_against_exact_rationals(n):
+    """A failing set that keeps one row has its own closed-form path (nested exact quadrature over
+    the unit box); against exact rational arithmetic on rows with zero, tiny and ordinary
+    coefficients, both sides of the hyperplane, cutting the box anywhere."""
+    rng = np.random.default_rng(100 + n)
+    cases = []
+    for trial in range(12 if n < 4 else 8):
+        a = rng.uniform(0.05, 1.0, n)
+        if trial % 3 == 1:
+            a[rng.integers(n)] = 0.0
+        if trial % 3 == 2:
+            a[rng.integers(n)] = 1e-9
+        L = rng.uniform(0.3, 2.0, n)
+        b = -rng.uniform(0.02, 0.98) * float(a @ L)
+        cases.append((a, b, L))
+    A = np.array([a[:, None] for a, _, _ in cases])  # (K, n, 1)
+    b = np.array([[b] for _, b, _ in cases])
+    lengths = np.array([L for _, _, L in cases])
+    down, up, box = failing_volumes(A, b, np.ones((len(cases), 1), dtype=bool), lengths, 1.0)
+    for k, (a, offset, L) in enumerate(cases):
+        box_rows = [[Fraction(-1 if j == i else 0) for j in range(n)] for i in range(n)]
+        box_rows += [[Fraction(1 if j == i else 0) for j in range(n)] for i in range(n)]
+        box_offsets = [Fraction(0)] * n + [Fraction(float(x)) for x in L]
+        row = [Fraction(float(x)) for x in a]
+        below = exact_polytope_volume(box_rows + [row], box_offsets + [-Fraction(float(offset))])
+        above = exact_polytope_volume(box_rows + [[-x for x in row]], box_offsets + [Fraction(float(offset))])
+        assert abs(down[k] * box[k] - float(below)) <= 1e-12 * box[k], (k, a, offset, L)
+        assert abs(up[k] * box[k] - float(above)) <= 1e-12 * box[k], (k, a, offset, L)
+
+
+def test_down_closed_polygons_against_exact_rationals():
+    """The 2-D slices of 3-D failing sets have their own exact path (trapezoids on every
+    breakpoint); against exact rational arithmetic with up to 5 rows, rows parallel to an axis or
+    to each other, duplicated rows, negative offsets (empty) and rows that do not cut."""
+    rng = np.random.default_rng(7)
+    polygons = []
+    for trial in range(60):
+        h = 1 + trial % 5
+        a = rng.uniform(0.0, 1.0, (h, 2))
+        L = rng.uniform(0.5, 2.0, 2)
+        c = rng.uniform(0.05, 1.0, h) * (a @ L) * 1.1
+        kind = trial % 6
+        if kind == 1:
+            a[0, 1] = 0.0  # a bound on y_1 alone
+        elif kind == 2:
+            a[0, 0] = 0.0  # on y_2 alone
+        elif kind == 3 and h > 1:
+            a[1], c[1] = 2.0 * a[0], 2.0 * c[0] * 1.01  # parallel
+        elif kind == 4 and h > 1:
+            a[1], c[1] = a[0], c[0]  # duplicated
+        elif kind == 5:
+            c[0] = -0.1  # empty
+        polygons.append((a, c, L))
+    for h in range(1, 6):
+        group = [p for p in polygons if len(p[0]) == h]
+        a = np.array([p[0] for p in group])
+        c = np.array([p[1] for p in group])
+        L = np.array([p[2] for p in group])
+        areas = polytope_volumes(a, c, L)
+        for k, (rows, offsets, lengths) in enumerate(group):
+            A = [
+                [Fraction(-1), Fraction(0)],
+                [Fraction(0), Fraction(-1)],
+                [Fraction(1), Fraction(0)],
+                [Fraction(0), Fraction(1)],
+            ]
+            b = [Fraction(0), Fraction(0), Fraction(float(lengths[0])), Fraction(float(lengths[1]))]
+            A += [[Fraction(float(x)) for x in row] for row in rows]
+            b += [Fraction(float(x)) for x in offsets]
+            exact = float(exact_polytope_volume(A, b))
+            assert abs(areas[k] - exact) <= 1e-13 * float(np.prod(lengths)), (h, k, rows, offsets, lengths)
 
 
 def scipy_failing_volume(A, b, L, sign):
@@ -233,3 +377,160 @@ def test_the_exact_oracle_on_a_closed_form():
     A += [[F(int(i == j)) for j in range(3)] for i in range(3)]
     b = [F(1)] + [F(0)] * 3 + [F(1)] * 3
     assert o.exact_polytope_volume(A, b) == F(1, 6)
+
+
+# ============================================================================ one region, clipped (issue 12)
+# region_fill_fraction first clips the failing sets in plain floats: with 2 or 3 edges along the
+# sets' oriented boundaries (exact by construction), with 4 under a certificate (when it cannot
+# vouch, the enumeration answers). Every check below is against exact rational arithmetic, on the
+# oracle's own hyperplanes or on the float data as given (oracles.exact), never graspregion's
+# enumeration; _clipped_fill_fraction is the clipping alone (None where it defers).
+
+
+def clipped(A, b, L):
+    from graspregion.volume import _clipped_fill_fraction
+
+    return _clipped_fill_fraction(A, b, L)
+
+
+def exact_fraction(A, b, L):
+    """Exact rational fill fraction of the float data (A, b, L) as given."""
+    return float(o.exact_region_volume(A, b, L) / Fraction(float(np.prod(L))))
+
+
+@pytest.mark.parametrize("edges", [(0, 1, 3), (0, 1, 2, 3)])
+def test_clipped_volume_of_the_papers_object_is_exact(edges):
+    """The benchmark's cases (issue 12): the paper's object, mu = 0.5, 3 and 4 fingers (J = 15)."""
+    shape = gr.Polygon(PAPER_VERTICES)
+    region = gr.Candidate(shape, edges, 0.5).region
+    fraction = clipped(region.moment_A, region.moment_b, region.lengths)
+    assert fraction is not None  # the clipping answers, without the enumeration
+    exact, box = exact_volume(shape, edges, 0.5)
+    assert abs(fraction * box - exact) <= 1e-12 * box
+    assert abs(region.volume - exact) <= 1e-12 * box
+
+
+@pytest.mark.parametrize(
+    ("kind", "d", "n", "mu"),
+    [
+        ("convex", 6, 2, 0.4), ("star", 7, 2, 1.3), ("convex", 7, 3, 0.0), ("star", 7, 3, 0.25),
+        ("convex", 6, 3, 1.0), ("star", 6, 3, 2.0), ("convex", 5, 4, 0.3), ("star", 6, 4, 1.2),
+    ],
+)  # fmt: skip
+def test_clipped_volumes_of_random_polygons_are_exact(kind, d, n, mu):
+    """Random convex and star polygons, 2-4 fingers, mu from 0 to 2, against the oracle's exact
+    volumes (4 fingers: the two candidates with the fewest hyperplanes, rational enumeration is slow)."""
+    shape = polygon(kind, d, 20 + d + n)
+    chosen = [tuple(int(e) for e in edges) for edges in candidates(shape, n, mu, sample=10, seed=1)]
+    if n == 4:
+        chosen = sorted(chosen, key=lambda edges: gr.Candidate(shape, edges, mu).region.moment_A.shape[1])[:2]
+    answered = 0
+    for edges in chosen:
+        region = gr.Candidate(shape, edges, mu).region
+        exact, box = exact_volume(shape, edges, mu)
+        fraction = clipped(region.moment_A, region.moment_b, region.lengths)
+        if n <= 3:
+            assert fraction is not None
+        if fraction is not None:
+            answered += 1
+            assert abs(fraction * box - exact) <= 1e-12 * box, edges
+        assert abs(region.volume - exact) <= 1e-12 * box, edges
+    assert answered >= min(3, len(chosen))
+
+
+@pytest.mark.parametrize("mu", [1e-8, 1e-6, 1e-4])
+def test_clipped_narrow_sets_at_tiny_mu_are_exact(mu):
+    """Issue 11's narrow sets (hyperplanes within O(mu) of one surface, vertices ~1e-9 apart): with
+    3 fingers the clipping answers at every mu, exact to rounding on its own float data and within
+    the oracle's own rounding of the hyperplanes."""
+    shape = gr.Polygon(random_polygon(np.random.default_rng(11), 5, convex=True, angles="sorted") * 1e3)
+    for edges in candidates(shape, 3, mu):
+        edges = tuple(int(e) for e in edges)
+        region = gr.Candidate(shape, edges, mu).region
+        fraction = clipped(region.moment_A, region.moment_b, region.lengths)
+        assert fraction is not None
+        assert abs(fraction - exact_fraction(region.moment_A, region.moment_b, region.lengths)) <= 1e-12
+        exact, box = exact_volume(shape, edges, mu)
+        assert abs(region.volume - exact) <= 1e-10 * box
+
+
+def degenerate_hyperplanes(n, rng, J):
+    """One-signed hyperplanes in a box, made degenerate on purpose: through box corners, repeated,
+    rescaled copies, axis-parallel, with tiny coefficients, or through the corner 0."""
+    L = rng.uniform(0.3, 2.0, n)
+    A = rng.uniform(0.05, 1.0, (n, J))
+    corners = np.array(list(np.ndindex(*(2,) * n)), dtype=float) * L
+    b = -rng.uniform(0.1, 0.9, J) * (A.T @ L)
+    for j in range(J):
+        kind = rng.integers(7)
+        if kind == 0:  # through a corner of the box
+            b[j] = -A[:, j] @ corners[rng.integers(len(corners))]
+        elif kind == 1 and j:  # a repeat, or a rescaled copy, of an earlier one
+            scale = (1.0, 2.5)[rng.integers(2)]
+            A[:, j], b[j] = scale * A[:, j - 1], scale * b[j - 1]
+        elif kind == 2:  # parallel to an axis
+            A[rng.integers(n), j] = 0.0
+        elif kind == 3:  # a tiny coefficient
+            A[rng.integers(n), j] = (1e-9, 1e-13)[rng.integers(2)]
+        elif kind == 4:  # through the corner 0: that failing set is flat
+            b[j] = 0.0
+    return A, b, L
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_clipped_degenerate_sets_against_exact_rationals(n):
+    """Hyperplanes through box corners, repeated or rescaled, axis-parallel, with 1e-9 and 1e-13
+    coefficients, through the corner 0 (flat sets), J = 1 to 5: the fill fraction against exact
+    rational arithmetic on the same float data."""
+    rng = np.random.default_rng(300 + n)
+    answered = 0
+    for trial in range(40 if n < 4 else 12):
+        J = 1 + trial % (5 if n < 4 else 4)
+        A, b, L = degenerate_hyperplanes(n, rng, J)
+        if rng.random() < 0.5:
+            A, b = -A, -b  # the same hyperplanes, the other orientation
+        exact = exact_fraction(A, b, L)
+        exact = 0.0 if exact <= 1e-12 else exact
+        fraction = clipped(A, b, L)
+        if n <= 3:
+            assert fraction is not None
+        if fraction is not None:
+            answered += 1
+            assert abs(fraction - exact) <= 1e-12, (trial, A, b, L)
+        assert abs(region_fill_fraction(A, b, L, 1.0) - exact) <= 1e-12, (trial, A, b, L)
+    assert answered >= 6
+
+
+def test_clipped_regions_with_one_hyperplane_or_no_failing_set():
+    """J = 1 (the region is the plane: measure 0), and failing sets that are both empty (some
+    g_j >= 0 on the whole box, some g_k <= 0): the region is the box."""
+    L = np.array([1.0, 2.0, 0.5])
+    for b in (-0.4, 0.0, -0.95):
+        A = np.array([[0.3], [0.5], [0.2]])
+        assert clipped(A, np.array([b]), L) == 0.0
+        assert float(o.exact_region_volume(A, np.array([b]), L)) == 0.0
+    A = np.array([[0.3, 0.4], [0.5, 0.1], [0.2, 0.7]])
+    b = np.array([0.05, -(0.4 * 1.0 + 0.1 * 2.0 + 0.7 * 0.5) - 0.01])
+    assert clipped(A, b, L) == 1.0
+    assert o.exact_region_volume(A, b, L) == Fraction(1.0) * np.prod([Fraction(x) for x in L])
+
+
+def test_clipped_mixed_signs_are_refused():
+    with pytest.raises(ValueError, match="one sign"):
+        region_fill_fraction(np.array([[1.0, -1.0], [1.0, 1.0], [0.5, 0.5]]), np.zeros(2), np.ones(3), 1.0)
+
+
+def test_clipped_volumes_on_concurrent_threads():
+    """No shared state: the same regions' fractions from 8 threads at once equal the sequential ones."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    shape = polygon("star", 9, 5)
+    regions = []
+    for n in (2, 3, 4):
+        for edges in candidates(shape, n, 0.5, sample=6):
+            regions.append(gr.Candidate(shape, tuple(int(e) for e in edges), 0.5).region)
+    data = [(r.moment_A, r.moment_b, r.lengths, r.scale) for r in regions]
+    sequential = [region_fill_fraction(*args) for args in data]
+    with ThreadPoolExecutor(8) as pool:
+        for _ in range(3):
+            assert list(pool.map(lambda args: region_fill_fraction(*args), data)) == sequential
