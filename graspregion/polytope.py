@@ -664,9 +664,9 @@ def distinct_box_vertices(
 
     Solutions are sorted by polytope and by coordinates rounded to 1e-10 (size units), so that
     repeats of one vertex (which differ by rounding only) are neighbours; a merged vertex lies
-    on every constraint any of its repeats lies on. A repeat left unmerged (its rounded
-    coordinates straddle a grid line) has the same incidences as its twin, so the triangulation
-    never separates them and the simplices holding both are flat: it changes nothing.
+    on every constraint any of its repeats lies on. A repeat whose rounded coordinates straddle a
+    grid line can be left unmerged, with the same incidences as its twin: the caller
+    (``Region.pieces``, :func:`graspregion.region._merge_near_vertices`) merges those.
     """
     N, h, n = a.shape
     keys = np.round(X * 1e10)

@@ -1544,8 +1544,8 @@ _CLIP_VERTICES_MAX = 4000
 _PLAIN_ROWS_MAX = 6
 #: The unit roundoff of a float.
 _UNIT_ROUNDOFF = 2.0**-53
-#: Two-point Gauss-Legendre nodes on [0, 1] (weights 1/2).
-_GAUSS_2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
+#: Two-point Gauss-Legendre nodes on [0, 1] (weights 1/2) as plain floats: ``_GAUSS[2]``'s.
+_GAUSS_2 = tuple(float(node) for node in _GAUSS[2][0])
 
 #: Rows of a failing set in unit-cube coordinates: unit normal ``a >= 0`` and offset ``c >= 0``.
 _Rows = list[tuple[tuple[float, ...], float]]
