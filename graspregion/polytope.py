@@ -665,8 +665,7 @@ def distinct_box_vertices(
     Solutions are sorted by polytope and by coordinates rounded to 1e-10 (size units), so that
     repeats of one vertex (which differ by rounding only) are neighbours; a merged vertex lies
     on every constraint any of its repeats lies on. A repeat whose rounded coordinates straddle a
-    grid line can be left unmerged, with the same incidences as its twin: the caller
-    (``Region.pieces``, :func:`graspregion.region._merge_near_vertices`) merges those.
+    grid line is not a neighbour of its twin: those few are merged by :func:`_close_repeats`.
     """
     N, h, n = a.shape
     keys = np.round(X * 1e10)
@@ -682,10 +681,51 @@ def distinct_box_vertices(
     if len(starts):
         active = np.logical_or.reduceat(active, starts, axis=0)
     X, owner = X[starts], owner[starts]
+    twin = _close_repeats(X, owner, VERTEX_RTOL)
+    again = np.flatnonzero(twin >= 0)
+    if len(again):
+        np.logical_or.at(active, twin[again], active[again])
+        kept = twin < 0
+        X, owner, active = X[kept], owner[kept], active[kept]
     count = np.bincount(owner, minlength=N).astype(np.intp)
     first = (np.cumsum(count) - count).astype(np.intp)
     slot = np.arange(len(X)) - first[owner]
     return BoxVertices(X, owner, first, count, slot, active)
+
+
+def _close_repeats(X: NDArray[np.float64], owner: NDArray[np.intp], tol: float) -> NDArray[np.intp]:
+    """``(Q,)``: for each point, the earlier point of its polytope it repeats (within ``tol``, max norm), or -1.
+
+    ``owner`` is sorted. A point repeats the first kept point before it within ``tol``; points
+    that repeat nothing are kept, so a chain of points each within ``tol`` of the next keeps every
+    other one, as a merge in order would. Pairwise within each polytope, in blocks of bounded size.
+    """
+    twin = np.full(len(X), -1, dtype=np.intp)
+    if len(X) < 2:
+        return twin
+    counts = np.bincount(owner)
+    first = np.cumsum(counts) - counts
+    V = int(counts.max())
+    slot = np.arange(len(X)) - first[owner]
+    padded = np.full((len(counts), V, X.shape[1]), np.nan)
+    padded[owner, slot] = X
+    earlier = np.tri(V, k=-1, dtype=bool)
+    block = max(1, (1 << 22) // (V * V))
+    for start in range(0, len(counts), block):
+        part = padded[start : start + block]
+        gaps = np.zeros((len(part), V, V))
+        for coordinate in np.moveaxis(part, 2, 0):
+            np.maximum(gaps, np.abs(coordinate[:, :, None] - coordinate[:, None, :]), out=gaps)
+        near = (gaps <= tol) & earlier  # NaN gaps (padding) compare False
+        for p in (start + np.flatnonzero(near.any(axis=(1, 2)))).tolist():
+            kept: list[int] = []
+            for v in range(int(counts[p])):
+                repeated = [w for w in kept if near[p - start, v, w]]
+                if repeated:
+                    twin[first[p] + v] = first[p] + repeated[0]
+                else:
+                    kept.append(v)
+    return twin
 
 
 def affine_dimensions(points: NDArray[np.float64], member: NDArray[np.bool_], tol: float) -> NDArray[np.intp]:

@@ -990,14 +990,13 @@ def _pieces_by_rank(
     P = len(q)
     box = np.ascontiguousarray(np.broadcast_to(lengths / scale, (P, n)))
     found = distinct_box_vertices(*box_vertices(rows, offsets / scale, box), rows, offsets / scale, box)
-    count = found.counts.copy()
+    count = found.counts
     V = max(int(count.max(initial=0)), 1)
     X = np.zeros((P, V, n))
     member = np.zeros((P, V), dtype=bool)
     X[found.owner, found.slot] = found.X * scale
     member[found.owner, found.slot] = True
     vertex_tol = VERTEX_RTOL * scale
-    _merge_near_vertices(X, member, count, vertex_tol)
     all_rows = np.concatenate(
         [rows, np.broadcast_to(-np.eye(n), (P, n, n)), np.broadcast_to(np.eye(n), (P, n, n))], axis=1
     )
@@ -1027,35 +1026,6 @@ def _pieces_by_rank(
         implicit | facets,
         checked=False,
     )
-
-
-def _merge_near_vertices(
-    X: NDArray[np.float64], member: NDArray[np.bool_], count: NDArray[np.intp], tol: float
-) -> None:
-    """Merge, in place, the vertices of a piece closer than ``tol`` (max norm), keeping the first.
-
-    :func:`~graspregion.polytope.distinct_box_vertices` merges repeats that are neighbours in the
-    order of coordinates rounded to 1e-10; one whose rounded coordinates straddle a multiple of
-    1e-10 can be left over (then a piece would have a vertex twice). ``X`` ``(P, V, n)``,
-    ``member`` ``(P, V)`` and ``count`` ``(P,)`` as in :func:`_pieces_by_rank`.
-    """
-    P, V, _ = X.shape
-    block = max(1, (1 << 22) // (V * V))  # (block, V, V) distances at a time
-    for start in range(0, P, block):
-        part = slice(start, start + block)
-        gaps = np.zeros((len(X[part]), V, V))
-        for coordinate in np.moveaxis(X[part], 2, 0):
-            np.maximum(gaps, np.abs(coordinate[:, :, None] - coordinate[:, None, :]), out=gaps)
-        near = (gaps <= tol) & member[part, :, None] & member[part, None, :] & ~np.eye(V, dtype=bool)
-        for p in (start + np.flatnonzero(near.any(axis=(1, 2)))).tolist():
-            kept: list[int] = []
-            for v in np.flatnonzero(member[p]).tolist():
-                if not any(near[p - start, v, w] for w in kept):
-                    kept.append(v)
-            X[p, : len(kept)] = X[p, kept]
-            member[p] = False
-            member[p, : len(kept)] = True
-            count[p] = len(kept)
 
 
 #: Most vertex systems the pieces of one region may take (about 30 s): each piece is two rows and
