@@ -991,12 +991,19 @@ def atomic_output(
         with _direct_output(path, target, fifo=stat.S_ISFIFO(info.st_mode)) as stream:
             yield stream
         return
-    try:
-        handle, temporary = _new_temporary(target.parent, target.name)
-    except OSError as exn:
-        raise _write_failure(path, exn) from None
+    temporary: Path | None = None
     try:
         try:
+            # The name is known before the file exists, so that a SIGTERM or Ctrl-C landing just
+            # after its creation (before a later assignment) still removes it.
+            for temporary in _temporary_names(target.parent, target.name):
+                try:
+                    handle = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+                    break
+                except FileExistsError:
+                    temporary = None  # somebody else's
+            else:
+                raise InvalidInput(f"cannot create a temporary file in {target.parent}")  # pragma: no cover
             with os.fdopen(handle, "wb") as stream:
                 yield stream
             if info is not None:  # keep the target's permissions (and owner, when allowed)
@@ -1010,7 +1017,8 @@ def atomic_output(
         except OSError as exn:
             raise _write_failure(path, exn) from None
     except BaseException:
-        Path(temporary).unlink(missing_ok=True)
+        if temporary is not None:
+            temporary.unlink(missing_ok=True)
         raise
 
 
@@ -1040,16 +1048,11 @@ def _write_failure(path: str | os.PathLike[str], exn: OSError) -> Exception:
     return InvalidInput(f"cannot write {path}: {reason}")
 
 
-def _new_temporary(directory: Path, name: str) -> tuple[int, Path]:
-    """A new file beside the target, created with mode 0666 so that the process umask applies.
+def _temporary_names(directory: Path, name: str) -> Iterator[Path]:
+    """Up to 100 new names beside the target, for files created with mode 0666 so that the umask applies.
 
     (The process-wide umask is never read by changing it: that would race with other threads.)
     The name is shortened if need be, so that a long target name does not make it too long.
     """
     for _ in range(100):
-        candidate = directory / f".{name[:200]}.{secrets.token_hex(6)}.tmp"
-        try:
-            return os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), candidate
-        except FileExistsError:
-            continue
-    raise InvalidInput(f"cannot create a temporary file in {directory}")  # pragma: no cover
+        yield directory / f".{name[:200]}.{secrets.token_hex(6)}.tmp"
