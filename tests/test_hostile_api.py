@@ -174,9 +174,11 @@ def _interpreter(cases: list[Case]) -> tuple[dict[str, dict[str, Any]], str]:
     by_id = {case.id: case for case in cases}
     reports: dict[str, dict[str, Any]] = {}
     waiting_for, deadline, current = "SETUP", time.monotonic() + STARTUP, None
+    pending: str | None = None  # a line read while waiting to interrupt
     while True:
         try:
-            line = lines.get(timeout=max(0.0, deadline - time.monotonic()))
+            line = pending if pending is not None else lines.get(timeout=max(0.0, deadline - time.monotonic()))
+            pending = None
         except queue.Empty:
             if current is not None:
                 reports[current] = {"id": current, "timed_out": True, "waiting_for": waiting_for}
@@ -191,9 +193,12 @@ def _interpreter(cases: list[Case]) -> tuple[dict[str, dict[str, Any]], str]:
             case = by_id[rest]
             waiting_for, deadline = "REPORT", time.monotonic() + case.bound + 5.0
             if case.interrupt_after is not None:
-                time.sleep(case.interrupt_after)
-                if process.poll() is None:
-                    process.send_signal(signal.SIGINT)
+                # Only into this row: one that finished first must not pass SIGINT on to the next.
+                try:
+                    pending = lines.get(timeout=case.interrupt_after)
+                except queue.Empty:
+                    if process.poll() is None:
+                        process.send_signal(signal.SIGINT)
         elif kind == "REPORT":
             report = json.loads(rest)
             reports[report["id"]] = report
