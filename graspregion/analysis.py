@@ -26,13 +26,13 @@ from .closure import every_cone_edge_in_play, force_closure, force_closure_lp
 from .cone import span_vectors
 from .contact import ContactBatch, PlanarContacts, contact_batch
 from .exceptions import InvalidInput, NotGraspable
-from .hyperplanes import HyperplaneBatch, boundary_hyperplanes, boundary_hyperplanes_batch
+from .hyperplanes import boundary_hyperplanes, hyperplane_rows_batch
 from .independent import IndependentBox, largest_box
 from .polygon import Polygon
 from .region import Region
 from .screening import EdgeCombinations, resolve_screening, screen
 from .tolerances import EPSILON_TABLE_RTOL, RANK_RTOL
-from .volume import region_volumes, representable_box_volume
+from .volume import batched_fill_fractions, representable_box_volume
 
 __all__ = [
     "CLOSURE_TESTS",
@@ -307,7 +307,7 @@ COLUMNS = ("index", *DEFAULT_COLUMNS, "force_closure_volume", "epsilon", "placem
 #: Candidates per block of the batched computations (bounds memory whatever their number). Measured
 #: on random_star(100, 0) with 3 fingers, random_star(20, 0) with 4 and random_star(1000, 0) with 2:
 #: the whole call is within a few per cent of its best from 4096 to 16384, 8192 best (smaller
-#: blocks slow region_volumes down; the rest of the call alone is fastest near 4096).
+#: blocks slow the volumes down; the rest of the call alone is fastest near 4096).
 _BLOCK = 8192
 
 
@@ -408,7 +408,7 @@ class Analysis:
 
     # ------------------------------------------------------------------ whole objects, batched
     def _batched(self, progress: Callable[[int, int], None] | None) -> dict[str, NDArray[Any]]:
-        """J, fill fractions and force-closure flags of every candidate, block by block, cached."""
+        """J, fill fractions and whether every cone edge is in play, of every candidate, block by block, cached."""
         cached = self.__dict__.get("_whole")
         if cached is not None:
             return cached
@@ -416,25 +416,42 @@ class Analysis:
         m = len(combos)
         J = np.zeros(m, dtype=np.intp)
         fill = np.zeros(m)
-        closure = np.zeros(m, dtype=bool)
+        in_play = np.zeros(m, dtype=bool)
         polygon, mu = self.polygon, self.mu
         for start in range(0, m, _BLOCK):
             block = combos[start : start + _BLOCK].astype(np.intp)
             contacts = contact_batch(polygon, block, mu)
-            batch = boundary_hyperplanes_batch(contacts, ordered=False)
+            rows = hyperplane_rows_batch(contacts)
             stop = start + len(block)
-            J[start:stop] = batch.J
-            fill[start:stop] = region_volumes(
-                batch.A, batch.b, batch.mask, contacts.lengths, polygon.size, fractions=True
-            )
-            closure[start:stop] = _closure_possible(contacts, batch, polygon, mu)
+            J[start:stop] = rows.J
+            fill[start:stop] = batched_fill_fractions(rows.A, rows.b, rows.mask, contacts.lengths, polygon.size)
+            in_play[start:stop] = rows.edges_used.all(axis=1) & (rows.J > 0)
             if progress is not None:
                 progress(stop, m)
         if progress is not None and m == 0:
             progress(0, 0)
-        result = {"J": J, "fill": fill, "closure": closure}
+        result = {"J": J, "fill": fill, "in_play": in_play}
         object.__setattr__(self, "_whole", result)  # the same values whichever thread stores them
         return result
+
+    def _closure(self, progress: Callable[[int, int], None] | None) -> NDArray[np.bool_]:
+        """Per candidate: force closure is possible (see :meth:`force_closure_volumes`), cached.
+
+        The rank test runs only on the candidates with a region and every cone edge in play.
+        """
+        cached = self.__dict__.get("_closure_flags")
+        if cached is not None:
+            return cached
+        whole = self._batched(progress)
+        closure = np.zeros(len(whole["fill"]), dtype=bool)
+        tested = np.flatnonzero(whole["in_play"] & (whole["fill"] > 0))
+        combos = self.candidates.combinations.array
+        for start in range(0, len(tested), _BLOCK):
+            chosen = tested[start : start + _BLOCK]
+            contacts = contact_batch(self.polygon, combos[chosen].astype(np.intp), self.mu)
+            closure[chosen] = _wrenches_span(contacts, self.polygon, self.mu)
+        object.__setattr__(self, "_closure_flags", closure)
+        return closure
 
     def fill_fractions(self, *, progress: Callable[[int, int], None] | None = None) -> NDArray[np.float64]:
         """Every candidate's exact fill fraction (volume over box volume), ``(m,)``, in candidate order.
@@ -478,8 +495,7 @@ class Analysis:
         friction-cone edge appears in some span vector and the primitive wrenches span R^3 at a
         generic placement; else it is empty. Both tests are vectorised across candidates.
         """
-        whole = self._batched(progress)
-        return np.where(whole["closure"] & (whole["fill"] > 0), self.volumes(), 0.0)
+        return np.where(self._closure(progress), self.volumes(progress=progress), 0.0)
 
     def table(
         self,
@@ -567,7 +583,7 @@ class Analysis:
             boxes = self.box_volumes()
             values["box_volume"] = boxes
             values["volume"] = fill * boxes
-            values["force_closure_volume"] = np.where(whole["closure"] & (fill > 0), fill * boxes, 0.0)
+            values["force_closure_volume"] = np.where(self._closure(progress), fill * boxes, 0.0)
         options = {"objective": objective, "wrench": wrench, "gravity": gravity, "min_normal": min_normal}
         if sort is not None:
             key_name = SORT_KEYS[sort]
@@ -774,15 +790,14 @@ def analyze(
     )
 
 
-def _closure_possible(contacts: ContactBatch, batch: HyperplaneBatch, polygon: Polygon, mu: float) -> NDArray[np.bool_]:
-    """Per candidate: every cone edge in some span vector, and rank-3 primitive wrenches.
+def _wrenches_span(contacts: ContactBatch, polygon: Polygon, mu: float) -> NDArray[np.bool_]:
+    """Per candidate: the primitive wrenches have rank 3 (with every cone edge in play: force closure possible).
 
     The rank is tested at a generic placement: the rank condition fails on a set of measure zero,
     or everywhere. The wrenches' force rows have rank 2 unless their Gram matrix is singular; then
     the torque row must stick out of their span. Arrays are ``(2n, K)``, one row per cone edge, so
     that sums over cone edges add rows.
     """
-    in_play = (np.einsum("kcj->kc", batch.H) > 0).all(axis=1) & (batch.J > 0)  # H >= 0
     K, n = contacts.lengths.shape
     generic = 0.5 + 0.1 * np.sin(np.arange(1, n + 1))  # an interior, non-special point of each box
     points = polygon.reference_point + contacts.arms + (contacts.lengths * generic)[..., None] * contacts.tangents
@@ -798,7 +813,7 @@ def _closure_possible(contacts: ContactBatch, batch: HyperplaneBatch, polygon: P
     cx, cy = (yy * xt - xy * yt) / det, (xx * yt - xy * xt) / det  # the torque row's projection
     residual = np.sqrt(((torque - fx * cx - fy * cy) ** 2).sum(axis=0))
     scale = np.maximum(np.sqrt((torque * torque).sum(axis=0)), 1.0)
-    return in_play & full & (residual > RANK_RTOL * scale)
+    return np.asarray(full & (residual > RANK_RTOL * scale))
 
 
 def _readonly_any(values: ArrayLike) -> NDArray[Any]:

@@ -18,7 +18,13 @@ from ._linalg import cross2
 from .cone import span_vector_supports, span_vectors_batch
 from .contact import ContactBatch, PlanarContacts
 
-__all__ = ["HyperplaneBatch", "boundary_hyperplanes", "boundary_hyperplanes_batch"]
+__all__ = [
+    "HyperplaneBatch",
+    "HyperplaneRows",
+    "boundary_hyperplanes",
+    "boundary_hyperplanes_batch",
+    "hyperplane_rows_batch",
+]
 
 
 def boundary_hyperplanes(contacts: Any, H: ArrayLike, *old: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -113,25 +119,74 @@ def boundary_hyperplanes_batch(contacts: ContactBatch, *, ordered: bool = True) 
 
 
 def _unordered_hyperplanes(contacts: ContactBatch) -> HyperplaneBatch:
-    """:func:`boundary_hyperplanes_batch` with ``ordered=False``."""
+    """:func:`boundary_hyperplanes_batch` with ``ordered=False``, from :func:`hyperplane_rows_batch`."""
+    K, n = contacts.lengths.shape
+    m = 2 * n
+    rows = hyperplane_rows_batch(contacts)
+    _, _, Jmax = rows.entries.shape
+    # H[k, c, j] is the sum of entries[t, k, j] with directions[t, k, j] = c (a pair's zero entry
+    # shares its first direction): np.bincount adds them, into a fresh contiguous array.
+    place = (rows.directions + (m * np.arange(K))[:, None]) * Jmax + np.arange(Jmax)  # (k m + c) Jmax + j
+    sums = np.bincount(place.reshape(-1), rows.entries.reshape(-1), minlength=K * m * Jmax)
+    H = sums.astype(np.float64, copy=False).reshape(K, m, Jmax)  # float64 already (weighted counts)
+    return HyperplaneBatch(rows.J, H, rows.A.transpose(0, 2, 1).copy(), rows.b, rows.mask)
+
+
+class HyperplaneRows(NamedTuple):
+    """The hyperplanes of ``K`` candidates as rows, padded to ``Jmax`` (:func:`hyperplane_rows_batch`).
+
+    Its fields:
+
+    J
+        ``(K,)`` number of span vectors of each candidate.
+    A
+        ``(K, Jmax, n)``: ``A[k, j]`` is hyperplane ``j``'s coefficients (eq. 14), zero in padding.
+    b
+        ``(K, Jmax)`` hyperplane offsets (eq. 16), torques about the polygon's reference point.
+    mask
+        ``(K, Jmax)`` bool: row ``j < J[k]`` of candidate ``k``.
+    directions, entries
+        ``(3, K, Jmax)``: the span vectors by their supports (:class:`graspregion.cone.SupportBatch`).
+    edges_used
+        ``(K, 2n)`` bool: friction-cone edge ``c`` has a positive entry in some span vector.
+    """
+
+    J: NDArray[np.intp]
+    A: NDArray[np.float64]
+    b: NDArray[np.float64]
+    mask: NDArray[np.bool_]
+    directions: NDArray[np.intp]
+    entries: NDArray[np.float64]
+    edges_used: NDArray[np.bool_]
+
+
+def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
+    """The boundary hyperplanes of many candidates as rows, straight from the span vectors' supports.
+
+    ``A[k, j, i] = sum_c h_j[c] (t_i x e_c)`` over finger ``i``'s two cone edges ``c`` and
+    ``b[k, j] = sum_c h_j[c] ((r0_i - c) x e_c)`` (eq. 14, 16), from the three entries of each
+    span vector (:func:`graspregion.cone.span_vector_supports`), without building ``H``: the
+    layout the whole-object volumes read (:func:`graspregion.volume.batched_fill_fractions`). The
+    columns are in the order of the supports, as ``boundary_hyperplanes_batch(ordered=False)``.
+    """
     K, n = contacts.lengths.shape
     m = 2 * n
     supports = span_vector_supports(contacts.cone_edges.reshape(K, m, 2))
     _, _, Jmax = supports.entries.shape
-    # H[k, c, j] is the sum of entries[t, k, j] with directions[t, k, j] = c (a pair's zero entry
-    # shares its first direction): np.bincount adds them, into a fresh contiguous array.
-    column = np.arange(Jmax)
-    place = (supports.directions + (m * np.arange(K))[:, None]) * Jmax + column  # (k m + c) Jmax + j
-    sums = np.bincount(place.reshape(-1), supports.entries.reshape(-1), minlength=K * m * Jmax)
-    H = sums.astype(np.float64, copy=False).reshape(K, m, Jmax)  # float64 already (weighted counts)
     # The moments of a unit force along cone edge c of finger i: per unit of l_i, t_i x e_ic, and
     # with the finger at its edge's start, (r0_i - c) x e_ic. A span vector's are their sums.
-    lever = cross2(contacts.tangents[:, :, None, :], contacts.cone_edges).reshape(K, m, 1)
-    base = cross2(contacts.arms[:, :, None, :], contacts.cone_edges).reshape(K, m)
-    moments = (lever * H).reshape(K, n, 2, Jmax)  # finger i's two cone edges are rows 2i, 2i + 1
-    A = moments[:, :, 0] + moments[:, :, 1]
-    b = np.einsum("kc,kcj->kj", base, H)
-    return HyperplaneBatch(supports.J, H, A, b, column[None, :] < supports.J[:, None])
+    lever = cross2(contacts.tangents[:, :, None, :], contacts.cone_edges).reshape(K * m)
+    base = cross2(contacts.arms[:, :, None, :], contacts.cone_edges).reshape(K * m)
+    edge = supports.directions + (m * np.arange(K))[:, None]  # (3, K, Jmax) into the (K m) arrays
+    moments = supports.entries * lever[edge]
+    # A[k, j, i] adds the moments of span vector j's entries at finger i's cone edges (2i, 2i + 1).
+    place = (np.arange(K * Jmax).reshape(K, Jmax) * n) + supports.directions // 2
+    sums = np.bincount(place.reshape(-1), moments.reshape(-1), minlength=K * Jmax * n)
+    A = sums.astype(np.float64, copy=False).reshape(K, Jmax, n)  # float64 already (weighted counts)
+    b = np.einsum("tkj,tkj->kj", supports.entries, base[edge])
+    used = np.bincount(edge[supports.entries > 0], minlength=K * m).reshape(K, m) > 0
+    mask = np.arange(Jmax)[None, :] < supports.J[:, None]
+    return HyperplaneRows(supports.J, A, b, mask, supports.directions, supports.entries, used)
 
 
 def finger_forces(polygon: Any, edges: Any, mu: float, k: ArrayLike) -> NDArray[np.float64]:

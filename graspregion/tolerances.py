@@ -28,6 +28,7 @@ __all__ = [
     "INCIDENCE_CLEAR_RTOL",
     "INCIDENCE_TIGHT_RTOL",
     "NARROW_SINE",
+    "FACET_SINE",
     "CLIP_PUSH_RTOL",
     "CLIP_CONDITION_MAX",
     "CLIP_TYPE_CHANGE_MAX",
@@ -84,6 +85,7 @@ HEIGHT_RTOL = 1e-6
 INCIDENCE_CLEAR_RTOL = 1e-9
 INCIDENCE_TIGHT_RTOL = 1e-12
 NARROW_SINE = 1e-4
+FACET_SINE = 1e-3
 CLIP_PUSH_RTOL = 1e-11
 CLIP_CONDITION_MAX = 1e5
 CLIP_TYPE_CHANGE_MAX = 1e-7
@@ -259,6 +261,15 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "a failing set with two constraint normals at a sine below this is narrow: there distinct vertices lie "
         "~1e-16 off each other's constraints (small mu), and every slack below INCIDENCE_CLEAR_RTOL is decided "
         "in rational arithmetic",
+    ),
+    Tolerance(
+        "FACET_SINE",
+        FACET_SINE,
+        "(a sine)",
+        "a 3-D failing set (3 fingers, or 4 with one coordinate unused) whose rows, in unit-cube coordinates, are "
+        "all at a sine of at least this is measured by the facet formula, whose rounding grows like 4e-17 / sine "
+        "(measured against rational arithmetic: below 1e-13 of the box); the others are sliced, after every "
+        "pair's implication test",
     ),
     Tolerance(
         "CLIP_PUSH_RTOL",

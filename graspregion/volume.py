@@ -81,6 +81,7 @@ from .tolerances import (
     CLIP_TYPE_CHANGE_MAX,
     CONDITION_MAX,
     EXACT_SYSTEMS_MAX,
+    FACET_SINE,
     HEIGHT_RTOL,
     IMPLIED_RTOL,
     IMPLIED_UNIT_RTOL,
@@ -96,6 +97,7 @@ from .tolerances import (
 )
 
 __all__ = [
+    "batched_fill_fractions",
     "failing_volumes",
     "polytope_volumes",
     "region_fill_fraction",
@@ -146,13 +148,26 @@ def region_volumes(
     ValueError
         When a candidate's ``A`` has entries of both signs (not a polygon's hyperplanes).
     """
-    lower, upper, box = failing_volumes(A, b, mask, lengths, scale)
-    fraction = 1.0 - (lower + upper)
-    J = np.asarray(mask, dtype=bool).sum(axis=1)
-    fraction = np.where((fraction <= VOLUME_ZERO_RTOL) | (J == 0), 0.0, fraction)
+    rows = np.asarray(A, dtype=float).transpose(0, 2, 1)
+    fraction = batched_fill_fractions(rows, b, mask, lengths, scale)
     if fractions:
         return fraction
-    return fraction * box
+    with np.errstate(over="ignore"):  # prod(L) overflows beyond ~1e308, as Region.box_volume does
+        return fraction * np.prod(np.asarray(lengths, dtype=float), axis=1)
+
+
+def batched_fill_fractions(
+    rows: ArrayLike, b: ArrayLike, mask: ArrayLike, lengths: ArrayLike, scale: ArrayLike
+) -> NDArray[np.float64]:
+    """:func:`region_volumes` as fill fractions, with the hyperplanes as rows: ``(K, Jmax, n)``.
+
+    The layout of :func:`graspregion.hyperplanes.hyperplane_rows_batch` (``A[k, j]`` is
+    hyperplane ``j``'s coefficients), which the whole-object path passes without transposing.
+    """
+    down, up = _failing_fractions(rows, b, mask, lengths, scale)
+    fraction = 1.0 - (down + up)
+    J = np.asarray(mask, dtype=bool).sum(axis=1)
+    return np.where((fraction <= VOLUME_ZERO_RTOL) | (J == 0), 0.0, fraction)
 
 
 def failing_volumes(
@@ -165,65 +180,83 @@ def failing_volumes(
     ``(down, up, box)``: ``down[k]`` is ``vol{s g_j <= 0 for all j} / prod(L)``, ``up[k]`` is
     ``vol{s g_j >= 0 for all j} / prod(L)`` (``s`` the orientation sign), ``box = prod(L)``.
     """
-    A = np.asarray(A, dtype=float)
-    b = np.asarray(b, dtype=float)
-    mask = np.asarray(mask, dtype=bool)
     lengths = np.asarray(lengths, dtype=float)
-    K, n, Jm = A.shape
-    scale = np.broadcast_to(np.asarray(scale, dtype=float), (K,))
+    down, up = _failing_fractions(np.asarray(A, dtype=float).transpose(0, 2, 1), b, mask, lengths, scale)
     with np.errstate(over="ignore"):  # prod(L) overflows beyond ~1e308, as Region.box_volume does
         box = np.prod(lengths, axis=1)
-    down = np.zeros(K)
-    up = np.zeros(K)
-    if K == 0 or Jm == 0:
-        return down, up, box
-    a, c_down, c_up, L = _down_closed_frame(A, b, mask, lengths, scale)
-    rows = np.concatenate([a, a])
-    offsets = np.concatenate([c_down, c_up])
-    valid = np.concatenate([mask, mask])
-    boxes = np.concatenate([L, L])
-    frac = _down_closed_fractions(rows, offsets, valid, boxes)
-    down[:] = frac[:K]
-    up[:] = frac[K:]
     return down, up, box
 
 
+def _failing_fractions(
+    rows: ArrayLike, b: ArrayLike, mask: ArrayLike, lengths: ArrayLike, scale: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Both failing sets' fractions of the box, for hyperplanes as ``(K, Jmax, n)`` rows."""
+    rows = np.asarray(rows, dtype=float)
+    b = np.asarray(b, dtype=float)
+    mask = np.asarray(mask, dtype=bool)
+    lengths = np.asarray(lengths, dtype=float)
+    K, Jm, n = rows.shape
+    scale = np.broadcast_to(np.asarray(scale, dtype=float), (K,))
+    if K == 0 or Jm == 0:
+        return np.zeros(K), np.zeros(K)
+    a, c_down, c_up, L, reach = _down_closed_frame(rows, b, mask, lengths, scale)
+    frac = _down_closed_fractions(a, np.concatenate([c_down, c_up]), mask, L, reach)
+    return frac[:K], frac[K:]
+
+
 def _down_closed_frame(
-    A: NDArray[np.float64],
+    rows: NDArray[np.float64],
     b: NDArray[np.float64],
     mask: NDArray[np.bool_],
     lengths: NDArray[np.float64],
     scale: NDArray[np.float64],
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Unit rows ``a >= 0`` (``(K, Jm, n)``), offsets of both failing sets, and ``L`` in size units.
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Unit rows ``a >= 0`` (``(K, Jm, n)``), offsets of both failing sets, ``L`` in size units, and ``a . L``.
 
     With ``G_j = s g_j = a_j . l + s b_j`` nondecreasing: ``{G <= 0} = {a . l <= -s b}`` and
     ``{G >= 0}`` is, in ``y = L - l``, ``{a . y <= a . L + s b}``.
     """
-    At = np.where(mask[:, None, :], A, 0.0).transpose(0, 2, 1)  # (K, Jm, n)
-    total = At.sum(axis=(1, 2))
-    s = np.where(total < 0, -1.0, 1.0)
-    a = s[:, None, None] * At
-    norms = np.linalg.norm(a, axis=2)
-    biggest = np.max(np.abs(a), axis=(1, 2), keepdims=True)
-    if np.any(a < -SIGN_RTOL * biggest):
+    a = np.where(mask[:, :, None], rows, 0.0)
+    s = np.where(a.sum(axis=(1, 2)) < 0, -1.0, 1.0)
+    a *= s[:, None, None]
+    lowest = a.min(axis=(1, 2))
+    if np.any(lowest < -SIGN_RTOL * np.maximum(a.max(axis=(1, 2)), -lowest)):
         raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
-    a = np.maximum(a, 0.0)
+    np.maximum(a, 0.0, out=a)
+    norms = np.sqrt(np.einsum("kjn,kjn->kj", a, a))
     good = mask & (norms > 0)
     safe = np.where(good, norms, 1.0)
-    a = np.where(good[:, :, None], a / safe[:, :, None], 0.0)
+    a /= safe[:, :, None]
     L = lengths / scale[:, None]
     sb = np.where(good, s[:, None] * b / (safe * scale[:, None]), 0.0)
-    c_down = -sb
-    c_up = np.einsum("kjn,kn->kj", a, L) + sb
-    return a, c_down, c_up, L
+    reach = np.einsum("kjn,kn->kj", a, L)
+    return a, -sb, reach + sb, L, reach
+
+
+#: How the 3-D failing sets drop implied rows before the facet formula, whose cost grows with the
+#: rows left: measured on random_star(100, 0) with 3 fingers (python -m benchmarks whole-object).
+_THREE_D_PRUNING = {"pivots": 3, "pairs_from": 99}
 
 
 def _down_closed_fractions(
-    a: NDArray[np.float64], c: NDArray[np.float64], valid: NDArray[np.bool_], L: NDArray[np.float64]
+    a: NDArray[np.float64],
+    c: NDArray[np.float64],
+    valid: NDArray[np.bool_],
+    L: NDArray[np.float64],
+    reach: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
-    """``vol{y in [0, L] : a_j . y <= c_j (valid j)} / prod(L)`` for ``(P, Jm, n)`` rows ``a >= 0``."""
-    reach = np.einsum("pjn,pn->pj", a, L)
+    """``vol{y in [0, L] : a_j . y <= c_j (valid j)} / prod(L)`` for ``(K, Jm, n)`` rows ``a >= 0``.
+
+    ``c`` is ``(P, Jm)`` with ``P`` a multiple of ``K``: set ``p`` has the rows, ``valid`` and
+    ``L`` of ``p % K`` (both failing sets share their rows; only the few sets with rows left to
+    measure copy theirs). ``reach`` is ``a . L`` when the caller has it.
+    """
+    K, _, n = a.shape
+    P = len(c)
+    if reach is None:
+        reach = np.einsum("kjn,kn->kj", a, L)
+    reach = np.tile(reach, (P // K, 1))
+    valid = np.tile(valid, (P // K, 1))
     empty = np.any(valid & (c < 0), axis=1)
     cuts = valid & (c < reach) & ~empty[:, None]
     frac = np.where(empty, 0.0, 1.0)
@@ -233,23 +266,207 @@ def _down_closed_fractions(
     by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]]] = {}
     for count in np.unique(cutting[cutting > 0]).tolist():
         group = np.flatnonzero(cutting == count)
-        rows, offs = _first_rows(a[group], c[group], cuts[group], count)
-        kept = _drop_implied(rows, offs, L[group])
+        index = np.nonzero(cuts[group])[1].reshape(len(group), count)  # its cutting rows, in order
+        rows, offs = a[(group % K)[:, None], index], c[group[:, None], index]
+        # The facet formula (3 dimensions) needs no pairwise pass: a row other rows imply costs it
+        # one more line per facet, less than the pass with two or three rows left.
+        kept = _drop_implied(rows, offs, L[group % K], **(_THREE_D_PRUNING if n == 3 else {}))
         h = kept.sum(axis=1)
         for size in np.unique(h).tolist():
             sub = np.flatnonzero(h == size)
             sub_rows, sub_offs = _first_rows(rows[sub], offs[sub], kept[sub], size)
             by_size.setdefault(size, []).append((group[sub], sub_rows, sub_offs))
+    sliced: list[_Sets] = []
     for parts in by_size.values():
         which = np.concatenate([part[0] for part in parts])
         sub_rows = np.concatenate([part[1] for part in parts])
         sub_offs = np.concatenate([part[2] for part in parts])
-        boxes = L[which]
-        if sub_rows.shape[1] == 1 and sub_rows.shape[2] <= 4:  # nested quadrature grows like 2^(n^2 / 2)
-            frac[which] = _one_row_fractions(sub_rows[:, 0], sub_offs[:, 0], boxes)
-        else:
-            frac[which] = polytope_volumes(sub_rows, sub_offs, boxes) / np.prod(boxes, axis=1)
+        frac[which] = _fractions_by_dimension(_Sets(which, sub_rows, sub_offs, L[which % K]), sliced)
+    if sliced:
+        frac[np.concatenate([sets.which for sets in sliced])] = _sliced_fractions(sliced)
     return frac
+
+
+class _Sets(NamedTuple):
+    """Down-closed sets ``{y in [0, L] : a_j . y <= c_j}``: their places ``which``, rows, offsets and boxes."""
+
+    which: NDArray[np.intp]
+    a: NDArray[np.float64]
+    c: NDArray[np.float64]
+    L: NDArray[np.float64]
+
+    def take(self, index: NDArray[np.intp]) -> _Sets:
+        return _Sets(self.which[index], self.a[index], self.c[index], self.L[index])
+
+
+def _fractions_by_dimension(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
+    """Fill fractions of down-closed sets of ``h`` cutting rows each (``(N, h, n)``), by the coordinates they use.
+
+    A coordinate no row of a set uses contributes its whole length to the volume and nothing to
+    the fraction, so each set is measured in the coordinates its rows use (a hyperplane of a
+    span vector supported on two fingers has a zero coefficient at the others): 4-finger sets
+    that are 3-D go through the facet formula, 3-D ones that are 2-D through trapezoids. The
+    narrow 3-D sets are appended to ``sliced`` (NaN here), for one :func:`_sliced_fractions`.
+    """
+    N, h, n = sets.a.shape
+    used = np.any(sets.a > 0, axis=1)
+    dims = used.sum(axis=1)
+    out = np.ones(N)
+    for d in np.unique(dims[dims > 0]).tolist():
+        sub = np.flatnonzero(dims == d)
+        part = sets.take(sub)
+        if d < n:
+            index = np.argsort(~used[sub], axis=1, kind="stable")[:, :d]
+            part = part._replace(
+                a=np.take_along_axis(part.a, index[:, None, :], axis=2), L=np.take_along_axis(part.L, index, axis=1)
+            )
+        out[sub] = _fractions_in(part, sliced)
+    return out
+
+
+def _fractions_in(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
+    """Fill fractions of down-closed sets whose ``h`` rows cut the box and use every coordinate."""
+    a, c, L = sets.a, sets.c, sets.L
+    N, h, d = a.shape
+    if h == 1 and d <= 4:  # nested quadrature grows like 2^(d^2 / 2)
+        return _one_row_fractions(a[:, 0], c[:, 0], L)
+    if d == 2:
+        return _down_closed_areas(a, c, L) / np.prod(L, axis=1)
+    if d != 3:
+        return polytope_volumes(a, c, L) / np.prod(L, axis=1)
+    out = np.full(N, np.nan)
+    w = a * L[:, None, :]  # in unit-cube coordinates, where the facet formula works
+    wide = ~_narrow(w, FACET_SINE, axes=False)
+    out[wide] = _facet_fractions(w[wide], c[wide])
+    narrow = np.flatnonzero(~wide)
+    if not len(narrow) or h == 1:
+        if len(narrow):
+            sliced.append(sets.take(narrow))
+        return out
+    # Most nearly parallel rows are a row and a farther copy of it, which every pair's test drops.
+    kept = _drop_implied_pairs(a[narrow], c[narrow], L[narrow])
+    left = kept.sum(axis=1)
+    for size in np.unique(left).tolist():
+        sub = narrow[left == size]
+        rows, offsets = _first_rows(a[sub], c[sub], kept[left == size], size)
+        out[sub] = _fractions_in(_Sets(sets.which[sub], rows, offsets, L[sub]), sliced) if size < h else np.nan
+        if size == h:
+            sliced.append(sets.take(sub))
+    return out
+
+
+def _sliced_fractions(parts: list[_Sets]) -> NDArray[np.float64]:
+    """Fill fractions of 3-D sets of any numbers of rows, sliced: padded with rows ``0 <= 1``, then by rows left."""
+    h = max(part.a.shape[1] for part in parts)
+    rows = np.concatenate([np.pad(part.a, ((0, 0), (0, h - part.a.shape[1]), (0, 0))) for part in parts])
+    offsets = np.concatenate(
+        [np.pad(part.c, ((0, 0), (0, h - part.c.shape[1])), constant_values=1.0) for part in parts]
+    )
+    L = np.concatenate([part.L for part in parts])
+    kept = _drop_implied_pairs(rows, offsets, L)  # and the padding: 0 <= 1 is implied by anything
+    left = kept.sum(axis=1)
+    out = np.empty(len(rows))
+    for size in np.unique(left).tolist():
+        sub = np.flatnonzero(left == size)
+        sub_rows, sub_offs = _first_rows(rows[sub], offsets[sub], kept[sub], size)
+        out[sub] = polytope_volumes(sub_rows, sub_offs, L[sub]) / np.prod(L[sub], axis=1)
+    return out
+
+
+#: For each coordinate of a 3-D set, the other two, in order.
+_OTHER_TWO = np.array([[1, 2], [0, 2], [0, 1]])
+
+
+def _facet_fractions(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vol{u in [0, 1]^3 : w_j . u <= c_j}`` for ``(N, h, 3)`` rows ``w >= 0``, ``c >= 0``, by its facets.
+
+    A polytope's volume is ``(1/3) sum_F dist(0, F) area(F)`` over its facets (the cones from
+    the origin over them tile it). The facets on ``u_i = 0`` pass through the origin and add
+    nothing; the top faces ``u_i = 1`` are down-closed polygons, at distance 1
+    (:func:`_down_closed_areas`); row ``j``'s facet, at distance ``c_j / |w_j|``, projects onto
+    the coordinates other than its largest ``k`` with area factor ``w_jk / |w_j|``, so it adds
+    ``c_j area_k(F_j) / w_jk``, the projection a polygon in the unit square
+    (:func:`_polygon_areas`). Every term is nonnegative, so nothing cancels. A row that other
+    rows imply adds a facet of area 0.
+
+    Rounding moves a projected facet's edge by about ``eps / sine`` where two rows are at that
+    sine (the edge comes from eliminating ``u_k`` between them; the other edges are the data),
+    so callers pass only sets whose rows are at a sine of at least ``FACET_SINE`` (the rest are
+    sliced).
+    """
+    N, h, _ = w.shape
+    offsets = np.concatenate([c - w[:, :, i] for i in range(3)])  # (3 N, h): on the top faces
+    face = np.flatnonzero(offsets.min(axis=1) >= 0)  # the others are empty (most, at small failing sets)
+    top = np.zeros(3 * N)
+    rows = np.concatenate([w[:, :, _OTHER_TWO[i]] for i in range(3)])[face]
+    top[face] = _down_closed_areas(rows, offsets[face], np.ones((len(face), 2)))
+    k = np.argmax(w, axis=2)  # (N, h): facet j is projected along its row's largest coordinate
+    p, q = _OTHER_TWO[k, 0], _OTHER_TWO[k, 1]
+    facet = np.arange(h)
+    others = _other_rows(h)  # (h, h - 1)
+    poly, row = np.arange(N)[:, None, None], others[None]
+    # [n, j, l]: row others[j, l]'s coefficients along facet j's axes k, p, q.
+    along_k, along_p, along_q = (w[poly, row, axis[:, :, None]] for axis in (k, p, q))
+    wk, wp, wq = (w[np.arange(N)[:, None], facet, axis] for axis in (k, p, q))
+    ratio = along_k / wk[:, :, None]
+    # On facet j, u_k = (c_j - w_jp x - w_jq y) / w_jk: 0 <= u_k <= 1, and every other row.
+    alpha = np.concatenate([wp[..., None], -wp[..., None], along_p - ratio * wp[:, :, None]], axis=2)
+    beta = np.concatenate([wq[..., None], -wq[..., None], along_q - ratio * wq[:, :, None]], axis=2)
+    gamma = np.concatenate([c[..., None], (wk - c)[..., None], c[:, others] - ratio * c[:, :, None]], axis=2)
+    areas = _polygon_areas(*(x.reshape(N * h, h + 1) for x in (alpha, beta, gamma))).reshape(N, h)
+    return (top.reshape(3, N).sum(axis=0) + np.sum(c * areas / wk, axis=1)) / 3.0
+
+
+@cache
+def _other_rows(h: int) -> NDArray[np.intp]:
+    """``(h, h - 1)``: row ``j``'s others, in order (read-only, shared)."""
+    table = np.array([[row for row in range(h) if row != j] for j in range(h)], dtype=np.intp).reshape(h, h - 1)
+    table.setflags(write=False)
+    return table
+
+
+def _polygon_areas(
+    alpha: NDArray[np.float64], beta: NDArray[np.float64], gamma: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Areas of ``{(x, y) in [0, 1]^2 : alpha_l x + beta_l y <= gamma_l for all l}`` for ``(M, m)`` lines.
+
+    Over ``x`` the polygon's height ``max(0, min(1, upper lines) - max(0, lower lines))`` is
+    piecewise linear, with its kinks among the points where two lines, or a line and
+    ``y = 0`` or ``y = 1``, cross: the trapezoid rule on all of them is exact. A line with
+    ``|beta| <= 2^-50 |alpha|`` is taken as vertical (it moves by at most ``2^-50`` in ``x``).
+    """
+    M, m = alpha.shape
+    upright = np.abs(beta) <= 2.0**-50 * np.abs(alpha)
+    i, j = np.triu_indices(m, 1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        bound = gamma / alpha
+        high = np.minimum(1.0, np.min(np.where(upright & (alpha > 0), bound, np.inf), axis=1))
+        low = np.maximum(0.0, np.max(np.where(upright & (alpha < 0), bound, -np.inf), axis=1))
+        never = np.any(upright & (alpha == 0) & (gamma < 0), axis=1) | ~(high > low)
+        safe = np.where(upright, 1.0, beta)
+        start, slope = gamma / safe, alpha / safe  # y = start - slope x
+        x = np.concatenate(
+            [
+                low[:, None],
+                high[:, None],
+                start / slope,
+                (start - 1.0) / slope,
+                (start[:, i] - start[:, j]) / (slope[:, i] - slope[:, j]),
+            ],
+            axis=1,
+        )
+        x = np.sort(np.clip(np.where(np.isnan(x), low[:, None], x), low[:, None], high[:, None]), axis=1)
+        top = np.ones_like(x)
+        bottom = np.zeros_like(x)
+        upper = (beta > 0) & ~upright
+        lower = (beta < 0) & ~upright
+        for line in range(m):  # one (M, P) array at a time: the (m, M, P) one falls out of cache
+            y = start[:, line, None] - slope[:, line, None] * x
+            np.fmin(top, y, out=top, where=upper[:, line, None])
+            np.fmax(bottom, y, out=bottom, where=lower[:, line, None])
+    height = np.maximum(top - bottom, 0.0)
+    area = 0.5 * np.sum((height[:, 1:] + height[:, :-1]) * np.diff(x, axis=1), axis=1)
+    return np.where(never, 0.0, area)
 
 
 def _one_row_fractions(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -323,11 +540,13 @@ def _first_rows(
     a: NDArray[np.float64], c: NDArray[np.float64], keep: NDArray[np.bool_], count: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The ``count`` kept rows of each polytope (every polytope keeps exactly ``count``), in order."""
-    index = np.argsort(~keep, axis=1, kind="stable")[:, :count]
+    index = np.nonzero(keep)[1].reshape(len(keep), count)  # row-major: each polytope's, in order
     return np.take_along_axis(a, index[:, :, None], axis=1), np.take_along_axis(c, index, axis=1)
 
 
-def _drop_implied(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64]) -> NDArray[np.bool_]:
+def _drop_implied(
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], *, pivots: int = 1, pairs_from: int = 2
+) -> NDArray[np.bool_]:
     """Which of the ``h`` cutting rows (``(N, h, n)``, ``a >= 0``, ``c >= 0``) are still needed.
 
     Row ``j`` is implied by row ``k`` when ``max{a_j . y : 0 <= y <= L, a_k . y <= c_k} < c_j``.
@@ -336,22 +555,33 @@ def _drop_implied(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.
     piecewise-linear function whose minimum is at ``0`` or at a breakpoint ``a_ji / a_ki``.
 
     Most sets keep one row: first every row is tested against one pivot per set, the row that
-    leaves the least of the box's diagonal (``c_k / a_k . L`` smallest); only the sets with more
-    than one row left go through every pair (:func:`_drop_implied_pairs`). A row dropped by the
-    pivot is implied by it, and the pivot is kept or implied by a kept row.
+    leaves the least of the box's diagonal (``c_k / a_k . L`` smallest), then, up to ``pivots``
+    rounds, the rows left against the next such row, in the sets with more than two rows left.
+    Only the sets with at least ``pairs_from`` rows left go through every pair
+    (:func:`_drop_implied_pairs`). A row a pivot drops is implied by it, and a pivot is never
+    dropped but by the pairs, by a kept row: every dropped row is implied by a kept one.
     """
     N, h, n = a.shape
     if h == 1:
         return np.ones((N, 1), dtype=bool)
     reach = np.einsum("phn,pn->ph", a, L)
-    pivot = np.argmin(c / np.where(reach > 0, reach, 1.0), axis=1)
-    ak = np.take_along_axis(a, pivot[:, None, None], axis=1)[:, 0]  # (N, n)
-    ck = np.take_along_axis(c, pivot[:, None], axis=1)[:, 0]
-    beaten = _implied(a, ak[:, None, :], c, ck[:, None], L[:, None, :])  # (N, h)
-    beaten[np.arange(N), pivot] = False
-    kept = ~beaten
+    order = c / np.where(reach > 0, reach, 1.0)
+    kept = np.ones((N, h), dtype=bool)
+    chosen = np.zeros((N, h), dtype=bool)
+    sets = np.arange(N)
+    for round in range(pivots):
+        if round:
+            sets = sets[kept[sets].sum(axis=1) > 2]
+            if not len(sets):
+                break
+        pivot = np.argmin(np.where(kept[sets] & ~chosen[sets], order[sets], np.inf), axis=1)
+        chosen[sets, pivot] = True
+        ak = a[sets, pivot]  # (S, n)
+        ck = c[sets, pivot]
+        beaten = _implied(a[sets], ak[:, None, :], c[sets], ck[:, None], L[sets, None, :])  # (S, h)
+        kept[sets] &= ~beaten | chosen[sets]
     left = kept.sum(axis=1)
-    for count in np.unique(left[left > 1]).tolist():
+    for count in np.unique(left[left >= max(2, pairs_from)]).tolist():
         group = np.flatnonzero(left == count)
         index = np.argsort(~kept[group], axis=1, kind="stable")[:, :count]
         rows = np.take_along_axis(a[group], index[:, :, None], axis=1)
@@ -371,13 +601,27 @@ def _implied(
     L: NDArray[np.float64],
 ) -> NDArray[np.bool_]:
     """Whether row ``j`` is implied by row ``k`` (or repeats it), broadcast: rows ``(..., n)``, offsets ``(...)``."""
+    n = aj.shape[-1]
+    # One contiguous array per coordinate: strided views are several times slower to combine.
+    rows_j, rows_k, lengths = (np.ascontiguousarray(np.moveaxis(x, -1, 0)) for x in (aj, ak, L))
+    positive = rows_k > 0
     with np.errstate(divide="ignore", invalid="ignore"):
-        breaks = np.where(ak > 0, aj / np.where(ak > 0, ak, 1.0), 0.0)
-    shape = np.broadcast_shapes(aj.shape, ak.shape)
-    lam = np.concatenate([np.zeros(shape[:-1] + (1,)), np.broadcast_to(breaks, shape)], axis=-1)  # (..., n + 1)
-    excess = aj[..., None, :] - lam[..., None] * ak[..., None, :]
-    dual = lam * ck[..., None] + np.sum(L[..., None, :] * np.maximum(excess, 0.0), axis=-1)
-    implied = dual.min(axis=-1) < cj - IMPLIED_RTOL
+        breaks = np.where(positive, rows_j / np.where(positive, rows_k, 1.0), 0.0)
+    # The dual at lam = 0 (the reach of row j) and at each breakpoint a_jm / a_km (a_km > 0),
+    # where coordinate m's own term is 0 (up to a rounding far below IMPLIED_RTOL).
+    best = sum(lengths[i] * rows_j[i] for i in range(n))
+    term = np.empty(np.broadcast_shapes(rows_j.shape[1:], rows_k.shape[1:]))
+    for m in range(n):
+        lam = breaks[m]
+        dual = lam * ck
+        for i in range(n):
+            if i != m:
+                np.multiply(lam, rows_k[i], out=term)
+                np.subtract(rows_j[i], term, out=term)
+                np.maximum(term, 0.0, out=term)
+                dual += lengths[i] * term
+        best = np.minimum(best, np.where(positive[m], dual, np.inf))
+    implied = best < cj - IMPLIED_RTOL
     same = np.max(np.abs(aj - ak), axis=-1) <= SAME_DIRECTION_ATOL
     return np.asarray(implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL)))
 
@@ -666,8 +910,11 @@ def _down_closed_areas(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArra
     points = np.sort(np.clip(np.nan_to_num(points), 0.0, U[:, None]), axis=1)  # (N, P)
     sloped = a2 > 0
     safe2 = np.where(sloped, a2, 1.0)
-    heights = (c[:, None, :] - a1[:, None, :] * points[:, :, None]) / safe2[:, None, :]  # (N, P, h)
-    f = np.clip(np.min(np.where(sloped[:, None, :], heights, np.inf), axis=2), 0.0, L[:, 1:])
+    f = np.repeat(L[:, 1:], points.shape[1], axis=1)
+    for row in range(h):  # one (N, P) array at a time, not a small last axis to reduce
+        line = (c[:, row, None] - a1[:, row, None] * points) / safe2[:, row, None]
+        np.minimum(f, line, out=f, where=sloped[:, row, None])
+    f = np.maximum(f, 0.0)
     return np.sum(0.5 * (f[:, 1:] + f[:, :-1]) * np.diff(points, axis=1), axis=1)
 
 
@@ -868,8 +1115,8 @@ def _slacks(
     return np.concatenate([y, L[poly] - y, c[poly] - np.einsum("sd,shd->sh", y, a[poly])], axis=1)
 
 
-def _narrow(a: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """``(N,)``: polytopes with two constraint normals (rows or box axes) at a sine below ``NARROW_SINE``.
+def _narrow(a: NDArray[np.float64], sine: float = NARROW_SINE, *, axes: bool = True) -> NDArray[np.bool_]:
+    """``(N,)``: polytopes with two constraint normals (rows, or box axes with ``axes``) at a sine below ``sine``.
 
     Only there can distinct vertices lie within ``INCIDENCE_TIGHT_RTOL`` of each other's
     constraints while far apart (about slack / sine): at small ``mu`` the hyperplanes come in
@@ -879,10 +1126,12 @@ def _narrow(a: NDArray[np.float64]) -> NDArray[np.bool_]:
     N, h, n = a.shape
     norms = np.sqrt(np.sum(a * a, axis=2))
     unit = a / np.where(norms > 0, norms, 1.0)[:, :, None]
-    cosines = np.abs(np.concatenate([np.einsum("phn,pgn->phg", unit, unit), unit], axis=2))  # rows x (rows, axes)
+    cosines = np.abs(np.einsum("phn,pgn->phg", unit, unit))
+    if axes:
+        cosines = np.concatenate([cosines, np.abs(unit)], axis=2)  # rows x (rows, axes)
     cosines[:, np.arange(h), np.arange(h)] = 0.0
     cosines = np.where((norms > 0)[:, :, None], cosines, 0.0)
-    cosine_max = 1.0 - 0.5 * NARROW_SINE * NARROW_SINE
+    cosine_max = 1.0 - 0.5 * sine * sine
     return np.asarray(np.any(cosines >= cosine_max, axis=(1, 2)))
 
 

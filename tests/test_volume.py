@@ -21,7 +21,15 @@ import graspregion as gr
 from graspregion.contact import contact_batch
 from graspregion.hyperplanes import boundary_hyperplanes_batch
 from graspregion.polytope import solve_small, solve_small_det
-from graspregion.volume import failing_volumes, polytope_volumes, region_fill_fraction, region_volume, region_volumes
+from graspregion.volume import (
+    _implied,
+    _polygon_areas,
+    failing_volumes,
+    polytope_volumes,
+    region_fill_fraction,
+    region_volume,
+    region_volumes,
+)
 
 CASES = Path("/work/shared/cases")
 
@@ -231,6 +239,141 @@ def test_down_closed_polygons_against_exact_rationals():
             b += [Fraction(float(x)) for x in offsets]
             exact = float(exact_polytope_volume(A, b))
             assert abs(areas[k] - exact) <= 1e-13 * float(np.prod(lengths)), (h, k, rows, offsets, lengths)
+
+
+def exact_down_closed(rows, offsets, lengths, sign=1):
+    """``vol{0 <= y <= L : sign a_j . y <= sign c_j}`` in rational arithmetic, from the float data."""
+    n = len(lengths)
+    A = [[Fraction(-1 if j == i else 0) for j in range(n)] for i in range(n)]
+    A += [[Fraction(1 if j == i else 0) for j in range(n)] for i in range(n)]
+    b = [Fraction(0)] * n + [Fraction(float(x)) for x in lengths]
+    A += [[sign * Fraction(float(x)) for x in row] for row in rows]
+    b += [sign * Fraction(float(x)) for x in offsets]
+    return float(exact_polytope_volume(A, b))
+
+
+def check_failing_sets(cases, rtol):
+    """Both failing sets of each case (rows ``(h, n)`` >= 0, offsets, lengths), batched, against exact rationals.
+
+    ``failing_volumes`` on ``A = rows.T`` and ``b = -c`` measures ``{a . l <= c}`` and ``{a . l >= c}``.
+    """
+    h = max(len(rows) for rows, _, _ in cases)
+    n = len(cases[0][2])
+    K = len(cases)
+    A, b, mask = np.zeros((K, n, h)), np.zeros((K, h)), np.zeros((K, h), dtype=bool)
+    for k, (rows, offsets, _) in enumerate(cases):
+        A[k, :, : len(rows)] = np.asarray(rows).T
+        b[k, : len(rows)] = -np.asarray(offsets)
+        mask[k, : len(rows)] = True
+    lengths = np.array([L for _, _, L in cases])
+    down, up, box = failing_volumes(A, b, mask, lengths, 1.0)
+    for k, (rows, offsets, L) in enumerate(cases):
+        for got, sign in ((down[k], 1), (up[k], -1)):
+            exact = exact_down_closed(rows, offsets, L, sign)
+            assert abs(got * box[k] - exact) <= rtol * box[k], (k, sign, rows, offsets, L, got * box[k], exact)
+
+
+def three_dimensional_sets(rng, count):
+    """Failing sets in 3 dimensions of every kind the batched paths tell apart (see the test)."""
+    cases = []
+    for trial in range(count):
+        h = 2 + trial % 5
+        rows = rng.uniform(0.0, 1.0, (h, 3))
+        L = rng.uniform(0.4, 2.0, 3)
+        offsets = rng.uniform(0.1, 0.9, h) * (rows @ L)
+        kind = trial % 8
+        if kind == 1:
+            rows[:, 2] = 0.0  # no row uses y_3: a polygon times L_3
+        elif kind == 2:
+            rows[0, 1:] = 0.0  # a bound on y_1 alone
+            rows[1, 0] = 0.0  # a row of a span vector on two fingers
+        elif kind == 3:
+            rows[1], offsets[1] = rows[0], offsets[0]  # duplicated
+        elif kind == 4:
+            rows[1], offsets[1] = 3.0 * rows[0], 3.0 * offsets[0] * 1.05  # a farther parallel copy
+        elif kind == 5:
+            turn = rng.normal(size=3)
+            rows[1] = np.abs(rows[0] + 1e-5 * turn / np.linalg.norm(turn))  # nearly parallel, sine ~1e-5
+            offsets[1] = rows[1] @ (0.5 * L)
+        elif kind == 6:
+            offsets[0] = rows[0] @ (L * np.array([1.0, 0.0, 1.0]))  # through a vertex of the box
+        elif kind == 7:
+            rows[1] = np.abs(rows[0] + 3e-3 * rng.normal(size=3))  # at a sine just above FACET_SINE
+            offsets[1] = offsets[0] * 1.001
+        cases.append((rows, offsets, L))
+    return cases
+
+
+def test_three_dimensional_failing_sets_against_exact_rationals():
+    """3-D failing sets with 2 to 6 rows (3 fingers): wide ones by the facet formula, nearly
+    parallel ones (duplicated, parallel copies, sine 1e-5) after every pair's implication test by
+    slicing, ones no row of which uses a coordinate by trapezoids; through box vertices too."""
+    rng = np.random.default_rng(31)
+    check_failing_sets(three_dimensional_sets(rng, 48), 1e-13)
+
+
+def test_four_dimensional_sets_with_an_unused_coordinate_against_exact_rationals():
+    """4-finger failing sets whose rows leave a coordinate unused (common: span vectors on two or
+    three fingers) are measured in 3 dimensions (the facet formula); the rest by triangulation."""
+    rng = np.random.default_rng(32)
+    cases = []
+    for trial in range(16):
+        h = 2 + trial % 3
+        rows = rng.uniform(0.0, 1.0, (h, 4))
+        if trial % 2 == 0:
+            rows[:, trial % 4] = 0.0
+        L = rng.uniform(0.4, 2.0, 4)
+        cases.append((rows, rng.uniform(0.15, 0.85, h) * (rows @ L), L))
+    check_failing_sets(cases, 1e-12)
+
+
+def test_polygon_areas_against_exact_rationals():
+    """The projected facets' areas: half-planes of every sign in the unit square, with parallel,
+    vertical, horizontal, nearly vertical and redundant lines, and empty polygons."""
+    rng = np.random.default_rng(33)
+    M, m = 40, 5
+    alpha, beta = rng.normal(size=(M, m)), rng.normal(size=(M, m))
+    gamma = rng.uniform(-0.2, 1.0, (M, m))
+    beta[1::5, 0] = 0.0  # vertical
+    alpha[2::5, 1] = 0.0  # horizontal
+    alpha[3::5, 2], beta[3::5, 2] = 1.0, 1e-17  # nearly vertical: taken as vertical
+    alpha[4::5, 3], beta[4::5, 3], gamma[4::5, 3] = 2 * alpha[4::5, 4], 2 * beta[4::5, 4], 3 * gamma[4::5, 4]
+    gamma[7, :] = -5.0  # empty
+    areas = _polygon_areas(alpha, beta, gamma)
+    for k in range(M):
+        A = [
+            [Fraction(-1), Fraction(0)],
+            [Fraction(0), Fraction(-1)],
+            [Fraction(1), Fraction(0)],
+            [Fraction(0), Fraction(1)],
+        ]
+        b = [Fraction(0), Fraction(0), Fraction(1), Fraction(1)]
+        A += [[Fraction(float(x)), Fraction(float(y))] for x, y in zip(alpha[k], beta[k])]
+        b += [Fraction(float(g)) for g in gamma[k]]
+        assert abs(areas[k] - float(exact_polytope_volume(A, b))) <= 1e-14, k
+    assert areas[7] == 0.0 and (areas > 0).sum() >= M // 2  # the cases are not all empty
+
+
+def test_implied_rows_against_linear_programming():
+    """A row is dropped as implied by another only when the LP max{a_j . y : 0 <= y <= L,
+    a_k . y <= c_k} (scipy's HiGHS) is below c_j, and is dropped whenever it is clearly below."""
+    rng = np.random.default_rng(34)
+    for n in (2, 3, 4):
+        N = 60
+        aj, ak = rng.uniform(0.0, 1.0, (N, n)), rng.uniform(0.0, 1.0, (N, n))
+        ak[::4, rng.integers(n)] = 0.0
+        aj[1::4, rng.integers(n)] = 0.0
+        L = rng.uniform(0.3, 2.0, (N, n))
+        ck = rng.uniform(0.1, 1.0, N) * np.sum(ak * L, axis=1)
+        cj = rng.uniform(0.1, 1.0, N) * np.sum(aj * L, axis=1)
+        implied = _implied(aj, ak, cj, ck, L)
+        for k in range(N):
+            best = -linprog(-aj[k], A_ub=ak[k][None], b_ub=[ck[k]], bounds=list(zip(np.zeros(n), L[k]))).fun
+            if implied[k]:
+                assert best < cj[k] + 1e-9, (n, k)
+            elif best < cj[k] - 1e-9:
+                raise AssertionError(f"row not dropped though implied: n={n}, k={k}, {best} < {cj[k]}")
+        assert 0 < implied.sum() < N, n  # both outcomes are exercised
 
 
 def scipy_failing_volume(A, b, L, sign):
