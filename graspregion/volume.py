@@ -16,9 +16,16 @@ down-closed: non-empty exactly when every ``c_j >= 0``, and then the corner ``0`
    over ``box ∩ {a_k . y <= c_k}`` is a fractional knapsack, solved in closed form by LP duality,
    and ``j`` goes when that maximum is below ``c_j`` by ``IMPLIED_RTOL`` (size units), or when it
    repeats ``k``. Strict implication cannot be mutual, so no needed row is ever dropped. This
-   leaves the one to three rows that matter in most failing sets.
-2. *Up to 3 dimensions: slicing.* ``vol_d(D) = integral of vol_(d-1)(D ∩ {y_d = t}) dt``. Between
-   consecutive vertex heights the slice volume is a polynomial of degree ``d - 1`` in ``t``, so
+   leaves the one to three rows that matter in most failing sets. A coordinate that no row left
+   uses adds its whole length and nothing to the fraction, so each set is measured in the
+   coordinates its rows use (a 4-finger set is often 3-D, a 3-finger one 2-D). One row left: in
+   closed form, nested exact quadrature (:func:`_one_row_fractions`); 2 coordinates: trapezoids
+   on every breakpoint (:func:`_down_closed_areas`).
+2. *3 dimensions: the facet formula*, ``vol = (1/3) sum_F dist(0, F) area(F)``, every term
+   nonnegative, each facet's area a polygon's in closed form (:func:`_facet_fractions`), when the
+   rows are at a sine of at least ``FACET_SINE`` from each other. Nearly parallel rows are
+   sliced instead: ``vol_d(D) = integral of vol_(d-1)(D ∩ {y_d = t}) dt``. Between consecutive
+   vertex heights the slice volume is a polynomial of degree ``d - 1`` in ``t``, so
    Gauss-Legendre quadrature with ``ceil(d / 2)`` nodes per segment is exact there, recursing down
    to intervals in closed form. No decision depends on a tolerance except which system solutions
    may be vertex heights, and an extra breakpoint costs time, never accuracy: the result is
@@ -200,7 +207,7 @@ def _failing_fractions(
     if K == 0 or Jm == 0:
         return np.zeros(K), np.zeros(K)
     a, c_down, c_up, L, reach = _down_closed_frame(rows, b, mask, lengths, scale)
-    frac = _down_closed_fractions(a, np.concatenate([c_down, c_up]), mask, L, reach)
+    frac = _down_closed_fractions(a, np.concatenate([c_down, c_up]), L, reach)
     return frac[:K], frac[K:]
 
 
@@ -219,9 +226,10 @@ def _down_closed_frame(
     a = np.where(mask[:, :, None], rows, 0.0)
     s = np.where(a.sum(axis=(1, 2)) < 0, -1.0, 1.0)
     a *= s[:, None, None]
-    lowest = a.min(axis=(1, 2))
-    if np.any(lowest < -SIGN_RTOL * np.maximum(a.max(axis=(1, 2)), -lowest)):
-        raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
+    if a.min() < 0:  # rounding, or mixed signs: only then per candidate (two slow reductions)
+        lowest = a.min(axis=(1, 2))
+        if np.any(lowest < -SIGN_RTOL * np.maximum(a.max(axis=(1, 2)), -lowest)):
+            raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
     np.maximum(a, 0.0, out=a)
     norms = np.sqrt(np.einsum("kjn,kjn->kj", a, a))
     good = mask & (norms > 0)
@@ -239,31 +247,26 @@ _THREE_D_PRUNING = {"pivots": 3, "pairs_from": 99}
 
 
 def _down_closed_fractions(
-    a: NDArray[np.float64],
-    c: NDArray[np.float64],
-    valid: NDArray[np.bool_],
-    L: NDArray[np.float64],
-    reach: NDArray[np.float64] | None = None,
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], reach: NDArray[np.float64] | None = None
 ) -> NDArray[np.float64]:
-    """``vol{y in [0, L] : a_j . y <= c_j (valid j)} / prod(L)`` for ``(K, Jm, n)`` rows ``a >= 0``.
+    """``vol{y in [0, L] : a_j . y <= c_j} / prod(L)`` for ``(K, Jm, n)`` rows ``a >= 0``.
 
-    ``c`` is ``(P, Jm)`` with ``P`` a multiple of ``K``: set ``p`` has the rows, ``valid`` and
-    ``L`` of ``p % K`` (both failing sets share their rows; only the few sets with rows left to
-    measure copy theirs). ``reach`` is ``a . L`` when the caller has it.
+    ``c`` is ``(P, Jm)`` with ``P`` a multiple of ``K``: set ``p`` has the rows and ``L`` of
+    ``p % K`` (both failing sets share their rows; only the few sets with rows left to measure
+    copy theirs). Padding rows are ``0 <= 0``. ``reach`` is ``a . L`` when the caller has it.
     """
-    K, _, n = a.shape
+    K, Jm, n = a.shape
     P = len(c)
     if reach is None:
         reach = np.einsum("kjn,kn->kj", a, L)
-    reach = np.tile(reach, (P // K, 1))
-    valid = np.tile(valid, (P // K, 1))
-    empty = np.any(valid & (c < 0), axis=1)
-    cuts = valid & (c < reach) & ~empty[:, None]
+    offsets = c.reshape(P // K, K, Jm)
+    empty = (offsets.min(axis=2) < 0).reshape(P)
+    cuts = (offsets < reach).reshape(P, Jm)
     frac = np.where(empty, 0.0, 1.0)
-    cutting = cuts.sum(axis=1)
+    cutting = np.where(empty, 0, cuts.sum(axis=1))
     # Polytopes with the same number of rows left go through one call, whatever they started
     # with: fewer, larger batches (each call has a fixed cost, in rational arithmetic too).
-    by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]]] = {}
+    by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.intp]]]] = {}
     for count in np.unique(cutting[cutting > 0]).tolist():
         group = np.flatnonzero(cutting == count)
         index = np.nonzero(cuts[group])[1].reshape(len(group), count)  # its cutting rows, in order
@@ -274,14 +277,13 @@ def _down_closed_fractions(
         h = kept.sum(axis=1)
         for size in np.unique(h).tolist():
             sub = np.flatnonzero(h == size)
-            sub_rows, sub_offs = _first_rows(rows[sub], offs[sub], kept[sub], size)
-            by_size.setdefault(size, []).append((group[sub], sub_rows, sub_offs))
+            by_size.setdefault(size, []).append((group[sub], index[sub][kept[sub]].reshape(len(sub), size)))
     sliced: list[_Sets] = []
     for parts in by_size.values():
         which = np.concatenate([part[0] for part in parts])
-        sub_rows = np.concatenate([part[1] for part in parts])
-        sub_offs = np.concatenate([part[2] for part in parts])
-        frac[which] = _fractions_by_dimension(_Sets(which, sub_rows, sub_offs, L[which % K]), sliced)
+        index = np.concatenate([part[1] for part in parts])  # the rows each set keeps
+        measured = _Sets(which, a[(which % K)[:, None], index], c[which[:, None], index], L[which % K])
+        frac[which] = _fractions_by_dimension(measured, sliced)
     if sliced:
         frac[np.concatenate([sets.which for sets in sliced])] = _sliced_fractions(sliced)
     return frac
@@ -569,6 +571,8 @@ def _drop_implied(
     kept = np.ones((N, h), dtype=bool)
     chosen = np.zeros((N, h), dtype=bool)
     sets = np.arange(N)
+    by_coordinate = np.ascontiguousarray(a.transpose(2, 0, 1))  # (n, N, h)
+    by_coordinate_L = np.ascontiguousarray(L.T)[:, :, None]  # (n, N, 1)
     for round in range(pivots):
         if round:
             sets = sets[kept[sets].sum(axis=1) > 2]
@@ -576,9 +580,12 @@ def _drop_implied(
                 break
         pivot = np.argmin(np.where(kept[sets] & ~chosen[sets], order[sets], np.inf), axis=1)
         chosen[sets, pivot] = True
-        ak = a[sets, pivot]  # (S, n)
-        ck = c[sets, pivot]
-        beaten = _implied(a[sets], ak[:, None, :], c[sets], ck[:, None], L[sets, None, :])  # (S, h)
+        rows_j, lengths = (
+            (by_coordinate, by_coordinate_L) if not round else (by_coordinate[:, sets], by_coordinate_L[:, sets])
+        )
+        beaten = _implied_by_coordinate(
+            rows_j, by_coordinate[:, sets, pivot][:, :, None], c[sets], c[sets, pivot][:, None], lengths
+        )  # (S, h)
         kept[sets] &= ~beaten | chosen[sets]
     left = kept.sum(axis=1)
     for count in np.unique(left[left >= max(2, pairs_from)]).tolist():
@@ -601,9 +608,20 @@ def _implied(
     L: NDArray[np.float64],
 ) -> NDArray[np.bool_]:
     """Whether row ``j`` is implied by row ``k`` (or repeats it), broadcast: rows ``(..., n)``, offsets ``(...)``."""
-    n = aj.shape[-1]
     # One contiguous array per coordinate: strided views are several times slower to combine.
     rows_j, rows_k, lengths = (np.ascontiguousarray(np.moveaxis(x, -1, 0)) for x in (aj, ak, L))
+    return _implied_by_coordinate(rows_j, rows_k, cj, ck, lengths)
+
+
+def _implied_by_coordinate(
+    rows_j: NDArray[np.float64],
+    rows_k: NDArray[np.float64],
+    cj: NDArray[np.float64],
+    ck: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """:func:`_implied` with the rows and lengths coordinate first: ``(n, ...)``."""
+    n = len(rows_j)
     positive = rows_k > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         breaks = np.where(positive, rows_j / np.where(positive, rows_k, 1.0), 0.0)
@@ -622,7 +640,7 @@ def _implied(
                 dual += lengths[i] * term
         best = np.minimum(best, np.where(positive[m], dual, np.inf))
     implied = best < cj - IMPLIED_RTOL
-    same = np.max(np.abs(aj - ak), axis=-1) <= SAME_DIRECTION_ATOL
+    same = np.max(np.abs(rows_j - rows_k), axis=0) <= SAME_DIRECTION_ATOL
     return np.asarray(implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL)))
 
 
