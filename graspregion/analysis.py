@@ -23,7 +23,7 @@ from . import _validate
 from ._combinations import ComplementCombinations
 from ._deprecation import renamed_keywords, warn_deprecated
 from .closure import every_cone_edge_in_play, force_closure, force_closure_lp
-from .cone import span_vectors
+from .cone import cone_edges_in_play, span_vector_supports, span_vectors
 from .contact import ContactBatch, PlanarContacts, contact_batch
 from .exceptions import InvalidInput, NotGraspable
 from .hyperplanes import boundary_hyperplanes, hyperplane_rows_batch
@@ -408,7 +408,7 @@ class Analysis:
 
     # ------------------------------------------------------------------ whole objects, batched
     def _batched(self, progress: Callable[[int, int], None] | None) -> dict[str, NDArray[Any]]:
-        """J, fill fractions and whether every cone edge is in play, of every candidate, block by block, cached."""
+        """J and fill fractions of every candidate, block by block, cached."""
         cached = self.__dict__.get("_whole")
         if cached is not None:
             return cached
@@ -416,7 +416,6 @@ class Analysis:
         m = len(combos)
         J = np.zeros(m, dtype=np.intp)
         fill = np.zeros(m)
-        in_play = np.zeros(m, dtype=bool)
         polygon, mu = self.polygon, self.mu
         for start in range(0, m, _BLOCK):
             block = combos[start : start + _BLOCK].astype(np.intp)
@@ -425,31 +424,33 @@ class Analysis:
             stop = start + len(block)
             J[start:stop] = rows.J
             fill[start:stop] = batched_fill_fractions(rows.A, rows.b, rows.mask, contacts.lengths, polygon.size)
-            in_play[start:stop] = rows.edges_used.all(axis=1) & (rows.J > 0)
             if progress is not None:
                 progress(stop, m)
         if progress is not None and m == 0:
             progress(0, 0)
-        result = {"J": J, "fill": fill, "in_play": in_play}
+        result = {"J": J, "fill": fill}
         object.__setattr__(self, "_whole", result)  # the same values whichever thread stores them
         return result
 
     def _closure(self, progress: Callable[[int, int], None] | None) -> NDArray[np.bool_]:
         """Per candidate: force closure is possible (see :meth:`force_closure_volumes`), cached.
 
-        The rank test runs only on the candidates with a region and every cone edge in play.
+        Tested only on the candidates with a region: every cone edge in play, and the rank test.
         """
         cached = self.__dict__.get("_closure_flags")
         if cached is not None:
             return cached
         whole = self._batched(progress)
         closure = np.zeros(len(whole["fill"]), dtype=bool)
-        tested = np.flatnonzero(whole["in_play"] & (whole["fill"] > 0))
+        tested = np.flatnonzero(whole["fill"] > 0)
         combos = self.candidates.combinations.array
         for start in range(0, len(tested), _BLOCK):
             chosen = tested[start : start + _BLOCK]
             contacts = contact_batch(self.polygon, combos[chosen].astype(np.intp), self.mu)
-            closure[chosen] = _wrenches_span(contacts, self.polygon, self.mu)
+            K, n = contacts.lengths.shape
+            supports = span_vector_supports(contacts.cone_edges.reshape(K, 2 * n, 2))
+            in_play = cone_edges_in_play(supports, 2 * n)
+            closure[chosen] = in_play & _wrenches_span(contacts, self.polygon, self.mu)
         object.__setattr__(self, "_closure_flags", closure)
         return closure
 

@@ -18,7 +18,14 @@ from numpy.typing import NDArray
 from .exceptions import RequestTooLarge
 from .tolerances import DIRECTION_TOL
 
-__all__ = ["SUPPORT_LIMIT", "SupportBatch", "span_vector_supports", "span_vectors", "span_vectors_batch"]
+__all__ = [
+    "SUPPORT_LIMIT",
+    "SupportBatch",
+    "cone_edges_in_play",
+    "span_vector_supports",
+    "span_vectors",
+    "span_vectors_batch",
+]
 
 #: Most triples of friction-cone directions (possible supports of a span vector) examined: about
 #: 80 fingers, a few seconds and a few hundred MB.
@@ -205,6 +212,17 @@ class SupportBatch(NamedTuple):
     J: NDArray[np.intp]
     directions: NDArray[np.intp]
     entries: NDArray[np.float64]
+
+
+def cone_edges_in_play(supports: SupportBatch, m: int) -> NDArray[np.bool_]:
+    """``(K,)``: each of the ``m`` friction-cone edges has a positive entry in some span vector, and ``J > 0``.
+
+    :func:`graspregion.closure.every_cone_edge_in_play` for each candidate of a :class:`SupportBatch`.
+    """
+    _, K, _ = supports.entries.shape
+    edge = supports.directions + (m * np.arange(K))[:, None]
+    used = np.bincount(edge[supports.entries > 0], minlength=K * m).reshape(K, m) > 0
+    return np.asarray(used.all(axis=1) & (supports.J > 0))
 
 
 def span_vector_supports(directions: NDArray[np.float64]) -> SupportBatch:

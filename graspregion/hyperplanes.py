@@ -147,8 +147,6 @@ class HyperplaneRows(NamedTuple):
         ``(K, Jmax)`` bool: row ``j < J[k]`` of candidate ``k``.
     directions, entries
         ``(3, K, Jmax)``: the span vectors by their supports (:class:`graspregion.cone.SupportBatch`).
-    edges_used
-        ``(K, 2n)`` bool: friction-cone edge ``c`` has a positive entry in some span vector.
     """
 
     J: NDArray[np.intp]
@@ -157,7 +155,6 @@ class HyperplaneRows(NamedTuple):
     mask: NDArray[np.bool_]
     directions: NDArray[np.intp]
     entries: NDArray[np.float64]
-    edges_used: NDArray[np.bool_]
 
 
 def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
@@ -184,9 +181,8 @@ def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
     sums = np.bincount(place.reshape(-1), moments.reshape(-1), minlength=K * Jmax * n)
     A = sums.astype(np.float64, copy=False).reshape(K, Jmax, n)  # float64 already (weighted counts)
     b = np.einsum("tkj,tkj->kj", supports.entries, base[edge])
-    used = np.bincount(edge[supports.entries > 0], minlength=K * m).reshape(K, m) > 0
     mask = np.arange(Jmax)[None, :] < supports.J[:, None]
-    return HyperplaneRows(supports.J, A, b, mask, supports.directions, supports.entries, used)
+    return HyperplaneRows(supports.J, A, b, mask, supports.directions, supports.entries)
 
 
 def finger_forces(polygon: Any, edges: Any, mu: float, k: ArrayLike) -> NDArray[np.float64]:

@@ -132,11 +132,11 @@ def _margins(
     normals = polygon.inward_normals
     angles = np.arctan2(normals[:, 1], normals[:, 0])
     half_angle = math.atan(mu)
-    centres = np.sort(angles[combos], axis=1)
-    gaps = np.diff(centres, axis=1, append=centres[:, :1] + 2 * np.pi)
-    widest = np.argmax(gaps, axis=1)
-    rows = np.arange(len(combos))
-    excess = gaps[rows, widest] - 2 * half_angle - np.pi
+    centres = _sorted_rows(angles[combos])
+    gaps = np.empty_like(centres)
+    np.subtract(centres[:, 1:], centres[:, :-1], out=gaps[:, :-1])
+    gaps[:, -1] = centres[:, 0] + 2 * np.pi - centres[:, -1]
+    excess = np.max(gaps, axis=1) - 2 * half_angle - np.pi
     margins = np.zeros(len(combos))
     outside = excess > 0
     if only_near is not None:
@@ -146,12 +146,30 @@ def _margins(
     outside = np.flatnonzero(outside)
     if outside.size:
         # The gap runs counter-clockwise from cone k's upper edge to cone k+1's lower edge.
-        start = centres[outside, widest[outside]] + half_angle
-        stop = centres[outside, (widest[outside] + 1) % combos.shape[1]] - half_angle
+        widest = np.argmax(gaps[outside], axis=1)
+        start = centres[outside, widest] + half_angle
+        stop = centres[outside, (widest + 1) % combos.shape[1]] - half_angle
         a = np.column_stack([np.cos(start), np.sin(start)])
         b = np.column_stack([np.cos(stop), np.sin(stop)])
         margins[outside] = _chord_distance(a, b)
     return margins
+
+
+def _sorted_rows(values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each row sorted, by a sorting network of column minima and maxima for up to 4 columns.
+
+    The same values as ``np.sort(values, axis=1)``, several times faster on many short rows.
+    """
+    K, n = values.shape
+    network = {2: ((0, 1),), 3: ((0, 1), (1, 2), (0, 1)), 4: ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2))}.get(n)
+    if network is None:
+        return np.sort(values, axis=1)
+    columns = [values[:, i].copy() for i in range(n)]
+    for i, j in network:
+        low = np.minimum(columns[i], columns[j])
+        np.maximum(columns[i], columns[j], out=columns[j])
+        columns[i] = low
+    return np.column_stack(columns)
 
 
 def _chord_distance(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:

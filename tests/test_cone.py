@@ -1,13 +1,15 @@
 """Step 2, span vectors of the force cone (graspregion/cone.py), against brute force over supports."""
 
+import itertools
+
 import numpy as np
 import oracles as o
 import pytest
-from helpers import ORACLE_CASE_IDS, ORACLE_CASES, case_analysis, case_oracle, column_sets_equal
+from helpers import ORACLE_CASE_IDS, ORACLE_CASES, case_analysis, case_oracle, column_sets_equal, random_polygon
 from oracles import whole as w
 
 import graspregion as gr
-from graspregion.cone import span_vector_supports, span_vectors
+from graspregion.cone import cone_edges_in_play, span_vector_supports, span_vectors
 
 
 @pytest.mark.parametrize("case", ORACLE_CASE_IDS)
@@ -72,3 +74,41 @@ def test_span_vector_supports_are_span_vectors_in_support_order(paper):
         sizes = np.count_nonzero(H, axis=0)
         supports_of = [tuple(np.flatnonzero(column)) for column in H.T]
         assert list(sizes) == sorted(sizes) and supports_of == sorted(supports_of, key=lambda s: (len(s), s))
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.2, 1.0])
+def test_cone_edges_in_play_against_the_brute_force_rays(mu):
+    """cone_edges_in_play says, per candidate, that every friction-cone edge carries some extreme
+    ray: against the brute-force oracle's rays (a vertex enumeration on the oracle's own E1, not
+    the supports), on every 3-finger combination of a random polygon."""
+    vertices = random_polygon(np.random.default_rng(5), 7, convex=True)
+    polygon = gr.Polygon(vertices)
+    combos = list(itertools.combinations(range(7), 3))
+    directions = np.stack([polygon.contacts(edges, mu).friction_matrix.T for edges in combos])
+    got = cone_edges_in_play(span_vector_supports(directions), 6)
+    want = []
+    for edges in combos:
+        rays = o.brute_force_span_vectors(o.force_matrix_E1(vertices, edges, mu))
+        want.append(rays.shape[1] > 0 and bool(np.all(rays.max(axis=1) > 1e-9)))
+    assert got.tolist() == want
+    assert any(want) and (mu == 0.0 or not all(want))
+
+
+def test_cone_edges_in_play_on_random_direction_sets():
+    """Random sets of 6 unit directions, some clustered, some frictionless with a finger that
+    cannot take part: cone_edges_in_play against the brute-force rays, all three outcomes (no
+    rays, some directions idle, every direction in play) present."""
+    rng = np.random.default_rng(6)
+    angles = rng.uniform(0.0, 2 * np.pi, (300, 6))
+    angles[::3, 2:] = rng.uniform(0.0, 0.6, (100, 4))  # four directions within 0.6 rad
+    # Frictionless: two facing fingers balance, a third on a perpendicular edge cannot take part.
+    turn = rng.uniform(0.0, 2 * np.pi, (20, 1))
+    angles[1:40:2] = turn + np.array([0.0, 0.0, np.pi, np.pi, np.pi / 2, np.pi / 2])
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=2)
+    got = cone_edges_in_play(span_vector_supports(directions), 6)
+    outcomes = []
+    for k in range(len(angles)):
+        rays = o.brute_force_span_vectors(directions[k].T)
+        outcomes.append("none" if rays.shape[1] == 0 else "all" if np.all(rays.max(axis=1) > 1e-9) else "some")
+        assert got[k] == (outcomes[-1] == "all"), k
+    assert {"none", "some", "all"} <= set(outcomes)
