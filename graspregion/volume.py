@@ -80,6 +80,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._linalg import last_counts, last_max, last_min, last_sums
 from .exceptions import InvalidInput
 from .polytope import BoxVertices, box_systems, solve_small_det
 from .tolerances import (
@@ -173,7 +174,7 @@ def batched_fill_fractions(
     """
     down, up = _failing_fractions(rows, b, mask, lengths, scale)
     fraction = 1.0 - (down + up)
-    J = np.asarray(mask, dtype=bool).sum(axis=1)
+    J = last_counts(np.ascontiguousarray(mask, dtype=bool))
     return np.where((fraction <= VOLUME_ZERO_RTOL) | (J == 0), 0.0, fraction)
 
 
@@ -224,7 +225,7 @@ def _down_closed_frame(
     ``{G >= 0}`` is, in ``y = L - l``, ``{a . y <= a . L + s b}``.
     """
     a = np.where(mask[:, :, None], rows, 0.0)
-    s = np.where(a.sum(axis=(1, 2)) < 0, -1.0, 1.0)
+    s = np.where(np.einsum("kjn->k", a) < 0, -1.0, 1.0)
     a *= s[:, None, None]
     if a.min() < 0:  # rounding, or mixed signs: only then per candidate (two slow reductions)
         lowest = a.min(axis=(1, 2))
@@ -260,10 +261,10 @@ def _down_closed_fractions(
     if reach is None:
         reach = np.einsum("kjn,kn->kj", a, L)
     offsets = c.reshape(P // K, K, Jm)
-    empty = (offsets.min(axis=2) < 0).reshape(P)
+    empty = (last_min(offsets) < 0).reshape(P)
     cuts = (offsets < reach).reshape(P, Jm)
     frac = np.where(empty, 0.0, 1.0)
-    cutting = np.where(empty, 0, cuts.sum(axis=1))
+    cutting = np.where(empty, 0, last_counts(cuts))
     # Polytopes with the same number of rows left go through one call, whatever they started
     # with: fewer, larger batches (each call has a fixed cost, in rational arithmetic too).
     by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.intp]]]] = {}
@@ -274,7 +275,7 @@ def _down_closed_fractions(
         # The facet formula (3 dimensions) needs no pairwise pass: a row other rows imply costs it
         # one more line per facet, less than the pass with two or three rows left.
         kept = _drop_implied(rows, offs, L[group % K], **(_THREE_D_PRUNING if n == 3 else {}))
-        h = kept.sum(axis=1)
+        h = last_counts(kept)
         for size in np.unique(h).tolist():
             sub = np.flatnonzero(h == size)
             by_size.setdefault(size, []).append((group[sub], index[sub][kept[sub]].reshape(len(sub), size)))
@@ -312,7 +313,7 @@ def _fractions_by_dimension(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.floa
     """
     N, h, n = sets.a.shape
     used = np.any(sets.a > 0, axis=1)
-    dims = used.sum(axis=1)
+    dims = last_counts(used)
     out = np.ones(N)
     for d in np.unique(dims[dims > 0]).tolist():
         sub = np.flatnonzero(dims == d)
@@ -398,7 +399,7 @@ def _facet_fractions(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[
     """
     N, h, _ = w.shape
     offsets = np.concatenate([c - w[:, :, i] for i in range(3)])  # (3 N, h): on the top faces
-    face = np.flatnonzero(offsets.min(axis=1) >= 0)  # the others are empty (most, at small failing sets)
+    face = np.flatnonzero(last_min(offsets) >= 0)  # the others are empty (most, at small failing sets)
     top = np.zeros(3 * N)
     rows = np.concatenate([w[:, :, _OTHER_TWO[i]] for i in range(3)])[face]
     top[face] = _down_closed_areas(rows, offsets[face], np.ones((len(face), 2)))
@@ -416,7 +417,7 @@ def _facet_fractions(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[
     beta = np.concatenate([wq[..., None], -wq[..., None], along_q - ratio * wq[:, :, None]], axis=2)
     gamma = np.concatenate([c[..., None], (wk - c)[..., None], c[:, others] - ratio * c[:, :, None]], axis=2)
     areas = _polygon_areas(*(x.reshape(N * h, h + 1) for x in (alpha, beta, gamma))).reshape(N, h)
-    return (top.reshape(3, N).sum(axis=0) + np.sum(c * areas / wk, axis=1)) / 3.0
+    return (top.reshape(3, N).sum(axis=0) + last_sums(c * areas / wk)) / 3.0
 
 
 @cache
@@ -442,9 +443,9 @@ def _polygon_areas(
     i, j = np.triu_indices(m, 1)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         bound = gamma / alpha
-        high = np.minimum(1.0, np.min(np.where(upright & (alpha > 0), bound, np.inf), axis=1))
-        low = np.maximum(0.0, np.max(np.where(upright & (alpha < 0), bound, -np.inf), axis=1))
-        never = np.any(upright & (alpha == 0) & (gamma < 0), axis=1) | ~(high > low)
+        high = np.minimum(1.0, last_min(np.where(upright & (alpha > 0), bound, np.inf)))
+        low = np.maximum(0.0, last_max(np.where(upright & (alpha < 0), bound, -np.inf)))
+        never = (last_counts(upright & (alpha == 0) & (gamma < 0)) > 0) | ~(high > low)
         safe = np.where(upright, 1.0, beta)
         start, slope = gamma / safe, alpha / safe  # y = start - slope x
         x = np.concatenate(
@@ -467,7 +468,7 @@ def _polygon_areas(
             np.fmin(top, y, out=top, where=upper[:, line, None])
             np.fmax(bottom, y, out=bottom, where=lower[:, line, None])
     height = np.maximum(top - bottom, 0.0)
-    area = 0.5 * np.sum((height[:, 1:] + height[:, :-1]) * np.diff(x, axis=1), axis=1)
+    area = 0.5 * last_sums((height[:, 1:] + height[:, :-1]) * np.diff(x, axis=1))
     return np.where(never, 0.0, area)
 
 
@@ -508,7 +509,7 @@ def _unit_box_fraction(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArra
     inner_c = (c[:, None, None] - last[:, None, None] * t).reshape(-1)
     inner_w = np.repeat(rest, t.shape[1] * t.shape[2], axis=0)
     values = _unit_box_fraction(inner_w, inner_c).reshape(t.shape)
-    return np.sum(width[:, :, None] * weights * values, axis=(1, 2))
+    return np.einsum("ms,msg->m", width, weights * values)
 
 
 def _unit_interval_fraction(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -575,7 +576,7 @@ def _drop_implied(
     by_coordinate_L = np.ascontiguousarray(L.T)[:, :, None]  # (n, N, 1)
     for round in range(pivots):
         if round:
-            sets = sets[kept[sets].sum(axis=1) > 2]
+            sets = sets[last_counts(kept[sets]) > 2]
             if not len(sets):
                 break
         pivot = np.argmin(np.where(kept[sets] & ~chosen[sets], order[sets], np.inf), axis=1)
@@ -587,7 +588,7 @@ def _drop_implied(
             rows_j, by_coordinate[:, sets, pivot][:, :, None], c[sets], c[sets, pivot][:, None], lengths
         )  # (S, h)
         kept[sets] &= ~beaten | chosen[sets]
-    left = kept.sum(axis=1)
+    left = last_counts(kept)
     for count in np.unique(left[left >= max(2, pairs_from)]).tolist():
         group = np.flatnonzero(left == count)
         index = np.argsort(~kept[group], axis=1, kind="stable")[:, :count]
@@ -917,7 +918,7 @@ def _down_closed_areas(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArra
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         bound = np.where((a2 == 0) & steep, c / np.where(steep, a1, 1.0), np.inf)
         bound = np.where((a2 == 0) & ~steep & (c < 0), -np.inf, bound)  # 0 <= c_j fails: empty
-        U = np.clip(np.min(bound, axis=1, initial=np.inf), 0.0, L[:, 0])
+        U = np.clip(last_min(bound) if h else np.full(N, np.inf), 0.0, L[:, 0])
         safe1 = np.where(steep, a1, 1.0)
         meet_top = np.where(steep, (c - a2 * L[:, 1:]) / safe1, 0.0)
         meet_zero = np.where(steep, c / safe1, 0.0)
@@ -933,7 +934,7 @@ def _down_closed_areas(a: NDArray[np.float64], c: NDArray[np.float64], L: NDArra
         line = (c[:, row, None] - a1[:, row, None] * points) / safe2[:, row, None]
         np.minimum(f, line, out=f, where=sloped[:, row, None])
     f = np.maximum(f, 0.0)
-    return np.sum(0.5 * (f[:, 1:] + f[:, :-1]) * np.diff(points, axis=1), axis=1)
+    return last_sums(0.5 * (f[:, 1:] + f[:, :-1]) * np.diff(points, axis=1))
 
 
 def _two_sum(x: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -1150,7 +1151,7 @@ def _narrow(a: NDArray[np.float64], sine: float = NARROW_SINE, *, axes: bool = T
     cosines[:, np.arange(h), np.arange(h)] = 0.0
     cosines = np.where((norms > 0)[:, :, None], cosines, 0.0)
     cosine_max = 1.0 - 0.5 * sine * sine
-    return np.asarray(np.any(cosines >= cosine_max, axis=(1, 2)))
+    return last_counts((cosines >= cosine_max).reshape(N, -1)) > 0
 
 
 def _classified_vertices(

@@ -214,3 +214,14 @@ def test_the_geometric_warning_points_at_the_caller(paper, function):
     with pytest.warns(gr.GraspRegionDeprecationWarning, match="screening='geometric'") as record:
         getattr(gr, function)(paper, 2, 0.5, screening="geometric")
     assert [w.filename for w in record] == [__file__]
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5])
+def test_short_rows_sort_like_numpy(n):
+    """The screening's sorting network gives numpy's sort, ties and infinities included."""
+    from graspregion.screening import _sorted_rows
+
+    values = np.random.default_rng(n).normal(size=(500, n))
+    values[::7, 0] = values[::7, -1]
+    values[::11, 1] = np.inf
+    assert np.array_equal(_sorted_rows(values), np.sort(values, axis=1))

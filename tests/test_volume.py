@@ -677,3 +677,18 @@ def test_clipped_volumes_on_concurrent_threads():
     with ThreadPoolExecutor(8) as pool:
         for _ in range(3):
             assert list(pool.map(lambda args: region_fill_fraction(*args), data)) == sequential
+
+
+def test_last_axis_reductions_equal_numpys():
+    """The einsum and column-loop reductions the batched paths use equal numpy's own."""
+    from graspregion._linalg import last_counts, last_max, last_min, last_sums
+
+    rng = np.random.default_rng(35)
+    x = rng.normal(size=(50, 7, 9))
+    x[::5, :, 3] = -np.inf
+    assert np.array_equal(last_min(x), x.min(axis=-1)) and np.array_equal(last_max(x), x.max(axis=-1))
+    finite = np.nan_to_num(x, neginf=0.0)
+    assert np.allclose(last_sums(finite), finite.sum(axis=-1), rtol=1e-14, atol=1e-13)
+    mask = x > 0.3
+    assert np.array_equal(last_counts(mask), mask.sum(axis=-1))
+    assert np.array_equal(last_counts(np.ones((3, 300), dtype=bool)), np.full(3, 300))  # no uint8 overflow
