@@ -342,19 +342,19 @@ def _fractions_in(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
     wide = ~_narrow(w, FACET_SINE, axes=False)
     out[wide] = _facet_fractions(w[wide], c[wide])
     narrow = np.flatnonzero(~wide)
-    if not len(narrow) or h == 1:
-        if len(narrow):
-            sliced.append(sets.take(narrow))
+    if not len(narrow):
         return out
     # Most nearly parallel rows are a row and a farther copy of it, which every pair's test drops.
     kept = _drop_implied_pairs(a[narrow], c[narrow], L[narrow])
-    left = kept.sum(axis=1)
+    left = last_counts(kept)
     for size in np.unique(left).tolist():
-        sub = narrow[left == size]
-        rows, offsets = _first_rows(a[sub], c[sub], kept[left == size], size)
-        out[sub] = _fractions_in(_Sets(sets.which[sub], rows, offsets, L[sub]), sliced) if size < h else np.nan
-        if size == h:
+        chosen = left == size
+        sub = narrow[chosen]
+        if size == h:  # nothing implied: sliced, with the other blocks' (NaN until then)
             sliced.append(sets.take(sub))
+            continue
+        rows, offsets = _first_rows(a[sub], c[sub], kept[chosen], size)
+        out[sub] = _fractions_in(_Sets(sets.which[sub], rows, offsets, L[sub]), sliced)
     return out
 
 
@@ -574,15 +574,15 @@ def _drop_implied(
     sets = np.arange(N)
     by_coordinate = np.ascontiguousarray(a.transpose(2, 0, 1))  # (n, N, h)
     by_coordinate_L = np.ascontiguousarray(L.T)[:, :, None]  # (n, N, 1)
-    for round in range(pivots):
-        if round:
+    for step in range(pivots):
+        if step:
             sets = sets[last_counts(kept[sets]) > 2]
             if not len(sets):
                 break
         pivot = np.argmin(np.where(kept[sets] & ~chosen[sets], order[sets], np.inf), axis=1)
         chosen[sets, pivot] = True
         rows_j, lengths = (
-            (by_coordinate, by_coordinate_L) if not round else (by_coordinate[:, sets], by_coordinate_L[:, sets])
+            (by_coordinate, by_coordinate_L) if not step else (by_coordinate[:, sets], by_coordinate_L[:, sets])
         )
         beaten = _implied_by_coordinate(
             rows_j, by_coordinate[:, sets, pivot][:, :, None], c[sets], c[sets, pivot][:, None], lengths
