@@ -24,6 +24,11 @@ graspregion exposes them, else the same rows built from ``moment_A``/``moment_b`
 documented definitions (eq. 22-24). And a case where pycddlib is wrong, with an exact rational
 reference.
 
+*Independent boxes.* ``candidate.independent_box()`` on the largest 4-finger regions of a random
+star 12-gon against the same J^2 pair problems written by hand in cvxpy (a fresh problem per
+pair: the width LP, then the log-volume program where the width is not flat), the best volume
+checked to agree.
+
 Polygons are :func:`benchmarks.problems.random_star` with seed :data:`SEED`.
 """
 
@@ -734,12 +739,72 @@ def _clusters(points: np.ndarray, tol: float) -> list[np.ndarray]:
 
 
 # ----------------------------------------------------------------------------- together
+def hand_written_box_volume(candidate: Any) -> float:
+    """The largest box's volume by the J^2 pair problems written directly in cvxpy (the baseline)."""
+    import cvxpy as cp
+
+    A, b = candidate.hyperplanes
+    norms = np.linalg.norm(A, axis=0)
+    sign = 1.0 if A.sum() >= 0 else -1.0
+    G_A, G_b = sign * A / norms, sign * b / norms
+    scale = candidate.polygon.size
+    L = candidate.contacts.lengths / scale
+    best = 0.0
+    for j in range(A.shape[1]):
+        for k in range(A.shape[1]):
+            lower, upper = cp.Variable(len(L)), cp.Variable(len(L))
+            constraints = [
+                lower >= 0,
+                upper <= L,
+                upper >= lower,
+                G_A[:, j] @ upper + G_b[j] / scale <= 0,
+                G_A[:, k] @ lower + G_b[k] / scale >= 0,
+            ]
+            width = cp.Problem(cp.Maximize(cp.min(upper - lower)), constraints)
+            width.solve(solver=cp.CLARABEL)
+            if width.status != "optimal" or width.value <= 1e-6:
+                continue
+            volume = cp.Problem(cp.Maximize(cp.sum(cp.log(upper - lower))), constraints)
+            volume.solve(solver=cp.CLARABEL)
+            if volume.status == "optimal":
+                best = max(best, float(np.exp(volume.value)) * scale ** len(L))
+    return best
+
+
+def measure_independent_box(quick: bool) -> Row:
+    """One candidate's independent box, against the same pair problems written by hand in cvxpy."""
+    polygon = random_star(12, SEED)
+    analysis = gr.analyze(polygon, 4, 0.5)
+    chosen = np.argsort(-analysis.volumes(), kind="stable")[: 1 if quick else 3]
+    candidates = [analysis.candidates[int(k)] for k in chosen]
+    candidates[0].independent_box()  # each thread compiles the pair problems once
+    ours_time, boxes = median_time(lambda: [c.independent_box() for c in candidates], 1 if quick else 3)
+    hand_time, hand = median_time(lambda: [hand_written_box_volume(c) for c in candidates], 1)
+    ours = [float(np.prod(box.upper - box.lower)) for box in boxes]
+    difference = max(abs(x - y) / y for x, y in zip(ours, hand, strict=True))
+    J = [int(c.span_vectors.shape[1]) for c in candidates]
+    ratio = hand_time / ours_time
+    return Row(
+        "independent",
+        f"`candidate.independent_box()` on the {len(candidates)} largest 4-finger regions of a random star "
+        f"12-gon (seed {SEED}, mu = 0.5; J = {', '.join(map(str, J))})",
+        "faster than the same pair problems written by hand in cvxpy",
+        f"{ours_time / len(candidates):.2f} s a candidate",
+        f"{hand_time / len(candidates):.2f} s a candidate: a fresh cvxpy problem per pair (Clarabel)",
+        f"{ratio:.1f}x",
+        None if quick else ratio >= 1.0,
+        f"largest box volumes agree to {difference:.1e} (relative)",
+        {"ours_seconds": ours_time, "hand_seconds": hand_time, "difference": difference},
+    )
+
+
 def measure(quick: bool = False) -> list[Row]:
     """Every row; ``quick`` shrinks polygons, samples and repeats (a smoke run, no verdicts)."""
     rows = [measure_volumes(*case, quick=quick) for case in (QUICK_VOLUME_CASES if quick else VOLUME_CASES)]
     rows += measure_cli(quick)
     rows += measure_cdd(quick)
     rows.append(measure_cdd_wrong())
+    rows.append(measure_independent_box(quick))
     return rows
 
 

@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._deprecation import renamed_keywords
 from .exceptions import InvalidInput, NotGraspable, RequestTooLarge, SolverError
-from .solvers import run_cvxpy, with_fallbacks
+from .solvers import compiled, run_cvxpy, with_fallbacks
 from .tolerances import CLOSURE_MARGIN_RTOL, FLAT_RTOL, LENGTH_RTOL, ROUNDING_ATOL, SIGN_RTOL, TIE_RTOL, VERTEX_RTOL
 
 __all__ = ["IndependentBox", "largest_box"]
@@ -97,6 +97,36 @@ class IndependentBox:
         x = np.asarray(points, dtype=float)
         inside = np.all((x >= self.lower) & (x <= self.upper), axis=-1)
         return bool(inside) if x.ndim == 1 else inside
+
+
+class _PairBoxProgram:
+    """One pair's box problem (see :func:`_pair_box`), parametrised by its data and compiled once per thread.
+
+    cvxpy canonicalises a problem on every solve unless it is parametrised (DPP), which cost
+    about 10 ms of the 12 ms of each of the ``J^2`` pair problems.
+    """
+
+    def __init__(self, goal: str, n: int, around: bool) -> None:
+        import cvxpy as cp
+
+        self.top_a, self.bottom_a, self.lengths = cp.Parameter(n), cp.Parameter(n), cp.Parameter(n)
+        self.top_rhs, self.bottom_rhs = cp.Parameter(), cp.Parameter()
+        self.point = cp.Parameter(n) if around else None
+        self.lower, self.upper = cp.Variable(n), cp.Variable(n)
+        constraints = [
+            self.lower >= 0,
+            self.upper <= self.lengths,
+            self.upper >= self.lower,
+            self.top_a @ self.upper <= self.top_rhs,
+            self.bottom_a @ self.lower >= self.bottom_rhs,
+        ]
+        if self.point is not None:
+            constraints += [self.lower <= self.point, self.upper >= self.point]
+        # sum(log) rather than geo_mean: Clarabel's exponential cone stays accurate where the
+        # geo_mean chain of second-order cones stalls on boxes touching an edge's end.
+        widths = self.upper - self.lower
+        goal_expression = cp.sum(cp.log(widths)) if goal == "volume" else cp.min(widths)
+        self.problem = cp.Problem(cp.Maximize(goal_expression), constraints)
 
 
 @renamed_keywords(solver="conic_solver")
@@ -211,32 +241,25 @@ def _pair_box(
 
     def solve(goal_name: str) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
         def attempt(name: str) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
-            import cvxpy as cp
-
-            lower = cp.Variable(len(lengths))
-            upper = cp.Variable(len(lengths))
-            constraints = [
-                lower >= 0,
-                upper <= lengths,
-                upper >= lower,
-                top_a @ upper + top_b <= -margin,
-                bottom_a @ lower + bottom_b >= margin,
-            ]
-            if point is not None:
-                constraints += [lower <= point, upper >= point]
-            # sum(log) rather than geo_mean: Clarabel's exponential cone stays accurate where the
-            # geo_mean chain of second-order cones stalls on boxes touching an edge's end.
-            goal = cp.sum(cp.log(upper - lower)) if goal_name == "volume" else cp.min(upper - lower)
-            problem = cp.Problem(cp.Maximize(goal), constraints)
+            box = compiled(
+                ("independent-box", goal_name, len(lengths), point is not None, name),
+                lambda: _PairBoxProgram(goal_name, len(lengths), point is not None),
+            )
+            box.top_a.value, box.top_rhs.value = top_a, -margin - top_b
+            box.bottom_a.value, box.bottom_rhs.value = bottom_a, margin - bottom_b
+            box.lengths.value = lengths
+            if box.point is not None:
+                box.point.value = point
             try:
-                run_cvxpy(problem, name)
+                run_cvxpy(box.problem, name)
             except SolverError as exn:
                 # Only the width LP decides feasibility; the volume problem is solved once it has
                 # found a box of positive width, so "infeasible" there is a solver failure.
                 if goal_name == "width" and exn.status in ("infeasible", "infeasible_inaccurate"):
                     return None
                 raise
-            return float(problem.value), np.asarray(lower.value, dtype=float), np.asarray(upper.value, dtype=float)
+            lower, upper = (np.asarray(x.value, dtype=float).copy() for x in (box.lower, box.upper))
+            return float(box.problem.value), lower, upper
 
         kind = "conic" if goal_name == "volume" else "lp"
         return with_fallbacks(
