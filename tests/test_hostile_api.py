@@ -1067,7 +1067,9 @@ def test_forces_at_any_magnitude_are_right_or_refused(scale, wrench, min_normal,
         polygon = gr.Polygon(vertices)
     except gr.InvalidPolygon as exn:
         event("polygon refused")
-        assert not 1e-100 <= float(np.max(np.linalg.norm(vertices - vertices.mean(axis=0), axis=1))) <= 1e100, exn
+        with np.errstate(over="ignore"):  # the size of a polygon refused for overflowing it
+            size = float(np.max(np.linalg.norm(vertices - vertices.mean(axis=0), axis=1)))
+        assert not 1e-100 <= size <= 1e100, exn
         return
     try:
         forces = gr.min_norm_forces(polygon, EDGES, l, mu, wrench=wrench, min_normal=min_normal)
