@@ -126,8 +126,11 @@ def run(args: argparse.Namespace) -> int:
     if args.fingers < 2:
         raise InvalidInput(f"--fingers must be at least 2, got {args.fingers}")
     # Dask's own log lines (a worker restarted, a slow event loop) would break the bar and the
-    # one-line error convention; real failures still reach the user as errors.
+    # one-line error convention; real failures still reach the user as errors. Tornado logs the
+    # callbacks that fail on the way out of a Ctrl-C (distributed's sync() cancelling a future it
+    # never made: a NameError with a traceback), after which the interrupt is reported anyway.
     logging.getLogger("distributed").setLevel(logging.ERROR)
+    logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
     finished = 0
 
     def on_client(client: Any) -> None:

@@ -6,6 +6,7 @@ internal failure such as a solver failure.
 
 from __future__ import annotations
 
+import _thread
 import argparse
 import json
 import math
@@ -703,6 +704,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     warnings.showwarning = _one_line_warning
     previous = _install_sigterm()
+    previous_hook = _redeliver_interrupts_from_finalizers()
     parser = _build_parser()
     try:
         args = parser.parse_args(argv)
@@ -734,6 +736,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        if previous_hook is not None:
+            sys.unraisablehook = previous_hook
 
 
 def _install_sigterm() -> Any:
@@ -741,6 +745,30 @@ def _install_sigterm() -> Any:
     if threading.current_thread() is not threading.main_thread():
         return None
     return signal.signal(signal.SIGTERM, _on_sigterm)
+
+
+def _redeliver_interrupts_from_finalizers() -> Any:
+    """Make a Ctrl-C that lands in a finalizer interrupt the command anyway; the previous hook.
+
+    Python cannot raise an exception out of ``__del__``: it prints "Exception ignored" with a
+    traceback and carries on, so a Ctrl-C arriving while Dask's futures are collected was lost
+    (``graspregion batch`` then ran to the end and exited 0). Such an interrupt is delivered to
+    the main thread again, where :func:`main` turns it into ``error: interrupted`` and 130.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    previous = sys.unraisablehook
+
+    def hook(unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            # From another thread, once this hook has returned: raised here, it would be dropped
+            # again (an exception in the hook itself); a later finalizer that drops it comes back.
+            threading.Timer(0.01, _thread.interrupt_main).start()
+            return
+        previous(unraisable)
+
+    sys.unraisablehook = hook
+    return previous
 
 
 def _quiet_stdout() -> None:

@@ -382,7 +382,9 @@ def test_exit_codes_0_3_and_2(external, tmp_path):
 
 
 def test_ctrl_c_then_resume_finishes_the_job(external, tmp_path):
-    problems = star_dataset(20, 10, 16, seed=8)
+    # Enough partitions that work is left when the first one is written: the batched volumes
+    # made each so fast that 20 objects were sometimes all written before the interrupt landed.
+    problems = star_dataset(40, 10, 16, seed=8)
     data = write_jsonl(tmp_path / "data.jsonl", problems)
     out = tmp_path / "out"
     arguments = [sys.executable, "-m", "graspregion", "batch", data, "--fingers", "3", "--out", out]
@@ -394,7 +396,7 @@ def test_ctrl_c_then_resume_finishes_the_job(external, tmp_path):
     process.send_signal(signal.SIGINT)
     stdout, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr
-    assert stderr.strip().splitlines()[-1].startswith("error: interrupted") and "Traceback" not in stderr
+    assert stderr.strip().splitlines()[-1].startswith("error: interrupted") and "Traceback" not in stderr, stderr
     written = len(list((out / "objects.parquet").glob("part-*.parquet")))
     resumed = batch_cli(
         data, "--fingers", "3", "--out", out, "--scheduler", external, "--partition-cost", "500", "--resume"

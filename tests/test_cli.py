@@ -666,3 +666,31 @@ def _has_placement(candidate, gravity):
     except gr.NotGraspable:
         return False
     return True
+
+
+def test_a_ctrl_c_landing_in_a_finalizer_still_interrupts():
+    """Python drops an exception raised in ``__del__`` ("Exception ignored", and the program
+    carries on): a Ctrl-C landing while Dask's futures are collected was lost. The command line's
+    hook delivers it again; without the hook (the control) it is lost."""
+    program = """
+import sys, time
+from graspregion.cli import _redeliver_interrupts_from_finalizers
+if sys.argv[1] == "hook":
+    _redeliver_interrupts_from_finalizers()
+class Finalized:
+    def __del__(self):
+        raise KeyboardInterrupt
+try:
+    Finalized()
+    for _ in range(200):
+        time.sleep(0.01)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted")
+"""
+    runs = {
+        mode: subprocess.run([sys.executable, "-c", program, mode], capture_output=True, text=True, timeout=120)
+        for mode in ("hook", "control")
+    }
+    assert runs["hook"].stdout.strip() == "interrupted" and "Exception ignored" not in runs["hook"].stderr
+    assert runs["control"].stdout.strip() == "not interrupted" and "Exception ignored" in runs["control"].stderr
