@@ -763,7 +763,9 @@ def _redeliver_interrupts_from_finalizers() -> Any:
         if isinstance(unraisable.exc_value, KeyboardInterrupt):
             # From another thread, once this hook has returned: raised here, it would be dropped
             # again (an exception in the hook itself); a later finalizer that drops it comes back.
-            threading.Timer(0.01, _thread.interrupt_main).start()
+            redeliver = threading.Timer(0.01, _thread.interrupt_main)
+            redeliver.daemon = True  # never keeps a finished command alive
+            redeliver.start()
             return
         previous(unraisable)
 
