@@ -22,6 +22,7 @@ __all__ = [
     "SUPPORT_LIMIT",
     "SupportBatch",
     "cone_edges_in_play",
+    "flat_cone_edges",
     "span_vector_supports",
     "span_vectors",
     "span_vectors_batch",
@@ -214,14 +215,22 @@ class SupportBatch(NamedTuple):
     entries: NDArray[np.float64]
 
 
+def flat_cone_edges(directions: NDArray[np.intp], m: int) -> NDArray[np.intp]:
+    """``k m + c`` for the cone edge ``c`` of each entry of candidate ``k`` (``(3, K, Jmax)`` ``directions``).
+
+    An index into per-candidate ``(K, m)`` arrays flattened, for gathering and ``np.bincount``.
+    """
+    return directions + (m * np.arange(directions.shape[1]))[:, None]
+
+
 def cone_edges_in_play(supports: SupportBatch, m: int) -> NDArray[np.bool_]:
     """``(K,)``: each of the ``m`` friction-cone edges has a positive entry in some span vector, and ``J > 0``.
 
     :func:`graspregion.closure.every_cone_edge_in_play` for each candidate of a :class:`SupportBatch`.
     """
     _, K, _ = supports.entries.shape
-    edge = supports.directions + (m * np.arange(K))[:, None]
-    used = np.bincount(edge[supports.entries > 0], minlength=K * m).reshape(K, m) > 0
+    used = np.bincount(flat_cone_edges(supports.directions, m)[supports.entries > 0], minlength=K * m) > 0
+    used = used.reshape(K, m)
     return np.asarray(used.all(axis=1) & (supports.J > 0))
 
 

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._deprecation import warn_deprecated
 from ._linalg import cross2
-from .cone import span_vector_supports, span_vectors_batch
+from .cone import flat_cone_edges, span_vector_supports, span_vectors_batch
 from .contact import ContactBatch, PlanarContacts
 
 __all__ = [
@@ -126,7 +126,7 @@ def _unordered_hyperplanes(contacts: ContactBatch) -> HyperplaneBatch:
     _, _, Jmax = rows.entries.shape
     # H[k, c, j] is the sum of entries[t, k, j] with directions[t, k, j] = c (a pair's zero entry
     # shares its first direction): np.bincount adds them, into a fresh contiguous array.
-    place = (rows.directions + (m * np.arange(K))[:, None]) * Jmax + np.arange(Jmax)  # (k m + c) Jmax + j
+    place = flat_cone_edges(rows.directions, m) * Jmax + np.arange(Jmax)  # (k m + c) Jmax + j
     sums = np.bincount(place.reshape(-1), rows.entries.reshape(-1), minlength=K * m * Jmax)
     H = sums.astype(np.float64, copy=False).reshape(K, m, Jmax)  # float64 already (weighted counts)
     return HyperplaneBatch(rows.J, H, rows.A.transpose(0, 2, 1).copy(), rows.b, rows.mask)
@@ -174,7 +174,7 @@ def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
     # with the finger at its edge's start, (r0_i - c) x e_ic. A span vector's are their sums.
     lever = cross2(contacts.tangents[:, :, None, :], contacts.cone_edges).reshape(K * m)
     base = cross2(contacts.arms[:, :, None, :], contacts.cone_edges).reshape(K * m)
-    edge = supports.directions + (m * np.arange(K))[:, None]  # (3, K, Jmax) into the (K m) arrays
+    edge = flat_cone_edges(supports.directions, m)
     moments = supports.entries * lever[edge]
     # A[k, j, i] adds the moments of span vector j's entries at finger i's cone edges (2i, 2i + 1).
     place = (np.arange(K * Jmax).reshape(K, Jmax) * n) + supports.directions // 2

@@ -158,10 +158,13 @@ def region_volumes(
     """
     rows = np.asarray(A, dtype=float).transpose(0, 2, 1)
     fraction = batched_fill_fractions(rows, b, mask, lengths, scale)
-    if fractions:
-        return fraction
-    with np.errstate(over="ignore"):  # prod(L) overflows beyond ~1e308, as Region.box_volume does
-        return fraction * np.prod(np.asarray(lengths, dtype=float), axis=1)
+    return fraction if fractions else fraction * _box_products(lengths)
+
+
+def _box_products(lengths: ArrayLike) -> NDArray[np.float64]:
+    """``prod(L)`` of each ``(K, n)`` row; beyond ~1e308 it overflows to inf, as Region.box_volume does."""
+    with np.errstate(over="ignore"):
+        return np.prod(np.asarray(lengths, dtype=float), axis=1)
 
 
 def batched_fill_fractions(
@@ -188,11 +191,8 @@ def failing_volumes(
     ``(down, up, box)``: ``down[k]`` is ``vol{s g_j <= 0 for all j} / prod(L)``, ``up[k]`` is
     ``vol{s g_j >= 0 for all j} / prod(L)`` (``s`` the orientation sign), ``box = prod(L)``.
     """
-    lengths = np.asarray(lengths, dtype=float)
     down, up = _failing_fractions(np.asarray(A, dtype=float).transpose(0, 2, 1), b, mask, lengths, scale)
-    with np.errstate(over="ignore"):  # prod(L) overflows beyond ~1e308, as Region.box_volume does
-        box = np.prod(lengths, axis=1)
-    return down, up, box
+    return down, up, _box_products(lengths)
 
 
 def _failing_fractions(
@@ -248,37 +248,30 @@ _THREE_D_PRUNING = {"pivots": 3, "pairs_from": 99}
 
 
 def _down_closed_fractions(
-    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], reach: NDArray[np.float64] | None = None
+    a: NDArray[np.float64], c: NDArray[np.float64], L: NDArray[np.float64], reach: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """``vol{y in [0, L] : a_j . y <= c_j} / prod(L)`` for ``(K, Jm, n)`` rows ``a >= 0``.
 
     ``c`` is ``(P, Jm)`` with ``P`` a multiple of ``K``: set ``p`` has the rows and ``L`` of
     ``p % K`` (both failing sets share their rows; only the few sets with rows left to measure
-    copy theirs). Padding rows are ``0 <= 0``. ``reach`` is ``a . L`` when the caller has it.
+    copy theirs). Padding rows are ``0 <= 0``. ``reach`` is ``(K, Jm)`` ``a . L``.
     """
     K, Jm, n = a.shape
     P = len(c)
-    if reach is None:
-        reach = np.einsum("kjn,kn->kj", a, L)
     offsets = c.reshape(P // K, K, Jm)
     empty = (last_min(offsets) < 0).reshape(P)
-    cuts = (offsets < reach).reshape(P, Jm)
+    cuts = (offsets < reach).reshape(P, Jm) & ~empty[:, None]
     frac = np.where(empty, 0.0, 1.0)
-    cutting = np.where(empty, 0, last_counts(cuts))
     # Polytopes with the same number of rows left go through one call, whatever they started
     # with: fewer, larger batches (each call has a fixed cost, in rational arithmetic too).
     by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.intp]]]] = {}
-    for count in np.unique(cutting[cutting > 0]).tolist():
-        group = np.flatnonzero(cutting == count)
-        index = np.nonzero(cuts[group])[1].reshape(len(group), count)  # its cutting rows, in order
+    for group, index in _by_count(cuts):  # index: each set's cutting rows, in order
         rows, offs = a[(group % K)[:, None], index], c[group[:, None], index]
         # The facet formula (3 dimensions) needs no pairwise pass: a row other rows imply costs it
         # one more line per facet, less than the pass with two or three rows left.
         kept = _drop_implied(rows, offs, L[group % K], **(_THREE_D_PRUNING if n == 3 else {}))
-        h = last_counts(kept)
-        for size in np.unique(h).tolist():
-            sub = np.flatnonzero(h == size)
-            by_size.setdefault(size, []).append((group[sub], index[sub][kept[sub]].reshape(len(sub), size)))
+        for sub, columns in _by_count(kept):
+            by_size.setdefault(columns.shape[1], []).append((group[sub], np.take_along_axis(index[sub], columns, 1)))
     sliced: list[_Sets] = []
     for parts in by_size.values():
         which = np.concatenate([part[0] for part in parts])
@@ -312,14 +305,10 @@ def _fractions_by_dimension(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.floa
     narrow 3-D sets are appended to ``sliced`` (NaN here), for one :func:`_sliced_fractions`.
     """
     N, h, n = sets.a.shape
-    used = np.any(sets.a > 0, axis=1)
-    dims = last_counts(used)
     out = np.ones(N)
-    for d in np.unique(dims[dims > 0]).tolist():
-        sub = np.flatnonzero(dims == d)
+    for sub, index in _by_count(np.any(sets.a > 0, axis=1)):  # index: the coordinates used
         part = sets.take(sub)
-        if d < n:
-            index = np.argsort(~used[sub], axis=1, kind="stable")[:, :d]
+        if index.shape[1] < n:
             part = part._replace(
                 a=np.take_along_axis(part.a, index[:, None, :], axis=2), L=np.take_along_axis(part.L, index, axis=1)
             )
@@ -345,15 +334,12 @@ def _fractions_in(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
     if not len(narrow):
         return out
     # Most nearly parallel rows are a row and a farther copy of it, which every pair's test drops.
-    kept = _drop_implied_pairs(a[narrow], c[narrow], L[narrow])
-    left = last_counts(kept)
-    for size in np.unique(left).tolist():
-        chosen = left == size
+    for chosen, index in _by_count(_drop_implied_pairs(a[narrow], c[narrow], L[narrow])):
         sub = narrow[chosen]
-        if size == h:  # nothing implied: sliced, with the other blocks' (NaN until then)
+        if index.shape[1] == h:  # nothing implied: sliced, with the other blocks' (NaN until then)
             sliced.append(sets.take(sub))
             continue
-        rows, offsets = _first_rows(a[sub], c[sub], kept[chosen], size)
+        rows, offsets = _rows_at(a[sub], c[sub], index)
         out[sub] = _fractions_in(_Sets(sets.which[sub], rows, offsets, L[sub]), sliced)
     return out
 
@@ -367,11 +353,9 @@ def _sliced_fractions(parts: list[_Sets]) -> NDArray[np.float64]:
     )
     L = np.concatenate([part.L for part in parts])
     kept = _drop_implied_pairs(rows, offsets, L)  # and the padding: 0 <= 1 is implied by anything
-    left = kept.sum(axis=1)
     out = np.empty(len(rows))
-    for size in np.unique(left).tolist():
-        sub = np.flatnonzero(left == size)
-        sub_rows, sub_offs = _first_rows(rows[sub], offsets[sub], kept[sub], size)
+    for sub, index in _by_count(kept):
+        sub_rows, sub_offs = _rows_at(rows[sub], offsets[sub], index)
         out[sub] = polytope_volumes(sub_rows, sub_offs, L[sub]) / np.prod(L[sub], axis=1)
     return out
 
@@ -539,12 +523,23 @@ def _unit_square_fraction(
         return np.where(steep, p + (q - p) * np.clip(mean, 0.0, 1.0), flat)
 
 
-def _first_rows(
-    a: NDArray[np.float64], c: NDArray[np.float64], keep: NDArray[np.bool_], count: int
+def _rows_at(
+    a: NDArray[np.float64], c: NDArray[np.float64], index: NDArray[np.intp]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The ``count`` kept rows of each polytope (every polytope keeps exactly ``count``), in order."""
-    index = np.nonzero(keep)[1].reshape(len(keep), count)  # row-major: each polytope's, in order
+    """Each polytope's rows ``index`` (``(N, k)``) of ``(N, h, n)`` rows and ``(N, h)`` offsets."""
     return np.take_along_axis(a, index[:, :, None], axis=1), np.take_along_axis(c, index, axis=1)
+
+
+def _by_count(mask: NDArray[np.bool_], least: int = 1) -> Iterator[tuple[NDArray[np.intp], NDArray[np.intp]]]:
+    """The rows of ``(N, h)`` ``mask`` grouped by their number ``k >= least`` of true entries, increasing.
+
+    Yields ``(rows, columns)``: the rows with ``k``, and ``(len(rows), k)`` the columns of their
+    true entries, in order.
+    """
+    counts = last_counts(mask)
+    for count in np.unique(counts[counts >= least]).tolist():
+        rows = np.flatnonzero(counts == count)
+        yield rows, np.nonzero(mask[rows])[1].reshape(len(rows), count)  # row-major: each row's, in order
 
 
 def _drop_implied(
@@ -588,12 +583,8 @@ def _drop_implied(
             rows_j, by_coordinate[:, sets, pivot][:, :, None], c[sets], c[sets, pivot][:, None], lengths
         )  # (S, h)
         kept[sets] &= ~beaten | chosen[sets]
-    left = last_counts(kept)
-    for count in np.unique(left[left >= max(2, pairs_from)]).tolist():
-        group = np.flatnonzero(left == count)
-        index = np.argsort(~kept[group], axis=1, kind="stable")[:, :count]
-        rows = np.take_along_axis(a[group], index[:, :, None], axis=1)
-        offsets = np.take_along_axis(c[group], index, axis=1)
+    for group, index in list(_by_count(kept, least=max(2, pairs_from))):  # listed first: the loop rewrites kept
+        rows, offsets = _rows_at(a[group], c[group], index)
         still = _drop_implied_pairs(rows, offsets, L[group])
         sub = kept[group]
         np.put_along_axis(sub, index, still, axis=1)
