@@ -39,6 +39,13 @@ __all__ = [
     "CLOSURE_MARGIN_RTOL",
     "DIRECTION_TOL",
     "DISPLAY_RTOL",
+    "EDGE_CONTAINS_RTOL",
+    "EDGE_CROSSING_SINE",
+    "EDGE_DECIDED_RTOL",
+    "EDGE_DEPENDENT_SINE",
+    "EDGE_LINE_SINE",
+    "EDGE_PERTURBATION_SURE",
+    "EDGE_PERTURBATION_ZERO",
     "EDGE_RTOL",
     "FLAT_RTOL",
     "FORCE_RTOL",
@@ -86,6 +93,13 @@ INCIDENCE_CLEAR_RTOL = 1e-9
 INCIDENCE_TIGHT_RTOL = 1e-12
 NARROW_SINE = 1e-4
 FACET_SINE = 1e-3
+EDGE_DEPENDENT_SINE = 1e-13
+EDGE_LINE_SINE = 1e-4
+EDGE_CROSSING_SINE = 1e-5
+EDGE_CONTAINS_RTOL = 1e-12
+EDGE_DECIDED_RTOL = 1e-9
+EDGE_PERTURBATION_ZERO = 1e-9
+EDGE_PERTURBATION_SURE = 1e-6
 CLIP_PUSH_RTOL = 1e-11
 CLIP_CONDITION_MAX = 1e5
 CLIP_TYPE_CHANGE_MAX = 1e-7
@@ -270,6 +284,57 @@ TOLERANCES: tuple[Tolerance, ...] = (
         "all at a sine of at least this is measured by the facet formula, whose rounding grows like 4e-17 / sine "
         "(measured against rational arithmetic: below 1e-13 of the box); the others are sliced, after every "
         "pair's implication test",
+    ),
+    Tolerance(
+        "EDGE_DEPENDENT_SINE",
+        EDGE_DEPENDENT_SINE,
+        "(a 3-volume of unit normals)",
+        "4-D failing sets by the edge formula: three constraints whose unit normals span at most this 3-volume "
+        "meet in no line (dependent; under the perturbation of the offsets, not at all)",
+    ),
+    Tolerance(
+        "EDGE_LINE_SINE",
+        EDGE_LINE_SINE,
+        "(a 3-volume of unit normals)",
+        "edge formula: a line of three constraints whose normals span less than this (and more than "
+        "EDGE_DEPENDENT_SINE) is too ill-conditioned to place: its set is enumerated instead",
+    ),
+    Tolerance(
+        "EDGE_CROSSING_SINE",
+        EDGE_CROSSING_SINE,
+        "(a 4-volume of unit normals)",
+        "edge formula: a constraint crossing a line with the four normals spanning at least this bounds it in "
+        "floating point (the crossing moves by about 1e-16 / this); below, it must contain the line, miss it, or "
+        "the set is enumerated",
+    ),
+    Tolerance(
+        "EDGE_CONTAINS_RTOL",
+        EDGE_CONTAINS_RTOL,
+        "(unit-cube coordinates, times the 3-volume)",
+        "edge formula: a constraint whose 4-volume with a line's three and whose consistency determinant are "
+        "both within this contains the line; a symbolic perturbation of the offsets then decides whether it "
+        "keeps it, the same way from every line through that edge",
+    ),
+    Tolerance(
+        "EDGE_DECIDED_RTOL",
+        EDGE_DECIDED_RTOL,
+        "(unit-cube coordinates, times the 3-volume)",
+        "edge formula: a nearly parallel constraint whose consistency determinant with a line is beyond this, "
+        "and which crosses it outside the cube, keeps or cuts off the whole line by the sign of its slack",
+    ),
+    Tolerance(
+        "EDGE_PERTURBATION_ZERO",
+        EDGE_PERTURBATION_ZERO,
+        "(a coefficient of unit normals)",
+        "edge formula: a coefficient of a containing constraint's normal in the line's three within this is a "
+        "structural zero in the symbolic perturbation",
+    ),
+    Tolerance(
+        "EDGE_PERTURBATION_SURE",
+        EDGE_PERTURBATION_SURE,
+        "(a coefficient of unit normals)",
+        "edge formula: coefficients between EDGE_PERTURBATION_ZERO and this are neither zero nor sure: the set "
+        "is enumerated instead",
     ),
     Tolerance(
         "CLIP_PUSH_RTOL",

@@ -75,7 +75,7 @@ import math
 import sys
 from collections.abc import Iterator
 from functools import cache
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -88,6 +88,13 @@ from .tolerances import (
     CLIP_PUSH_RTOL,
     CLIP_TYPE_CHANGE_MAX,
     CONDITION_MAX,
+    EDGE_CONTAINS_RTOL,
+    EDGE_CROSSING_SINE,
+    EDGE_DECIDED_RTOL,
+    EDGE_DEPENDENT_SINE,
+    EDGE_LINE_SINE,
+    EDGE_PERTURBATION_SURE,
+    EDGE_PERTURBATION_ZERO,
     EXACT_SYSTEMS_MAX,
     FACET_SINE,
     HEIGHT_RTOL,
@@ -242,9 +249,11 @@ def _down_closed_frame(
     return a, -sb, reach + sb, L, reach
 
 
-#: How the 3-D failing sets drop implied rows before the facet formula, whose cost grows with the
-#: rows left: measured on random_star(100, 0) with 3 fingers (python -m benchmarks whole-object).
-_THREE_D_PRUNING = {"pivots": 3, "pairs_from": 99}
+#: How the 3- and 4-finger failing sets drop implied rows before the facet and edge formulas, which
+#: need no pairwise pass (an implied row adds a facet of area 0, or edges of length 0) and whose
+#: cost grows with the rows left: measured on random_star(100, 0) with 3 fingers and
+#: random_star(20, 0) with 4 (python -m benchmarks whole-object).
+_FORMULA_PRUNING = {"pivots": 3, "pairs_from": 99}
 
 
 def _down_closed_fractions(
@@ -267,19 +276,19 @@ def _down_closed_fractions(
     by_size: dict[int, list[tuple[NDArray[np.intp], NDArray[np.intp]]]] = {}
     for group, index in _by_count(cuts):  # index: each set's cutting rows, in order
         rows, offs = a[(group % K)[:, None], index], c[group[:, None], index]
-        # The facet formula (3 dimensions) needs no pairwise pass: a row other rows imply costs it
-        # one more line per facet, less than the pass with two or three rows left.
-        kept = _drop_implied(rows, offs, L[group % K], **(_THREE_D_PRUNING if n == 3 else {}))
+        # The facet and edge formulas need no pairwise pass: a row other rows imply costs them one
+        # more line per facet or a few more lines, less than the pass with two or more rows left.
+        kept = _drop_implied(rows, offs, L[group % K], **(_FORMULA_PRUNING if n in (3, 4) else {}))
         for sub, columns in _by_count(kept):
             by_size.setdefault(columns.shape[1], []).append((group[sub], np.take_along_axis(index[sub], columns, 1)))
-    sliced: list[_Sets] = []
+    deferred: list[_Sets] = []
     for parts in by_size.values():
         which = np.concatenate([part[0] for part in parts])
         index = np.concatenate([part[1] for part in parts])  # the rows each set keeps
         measured = _Sets(which, a[(which % K)[:, None], index], c[which[:, None], index], L[which % K])
-        frac[which] = _fractions_by_dimension(measured, sliced)
-    if sliced:
-        frac[np.concatenate([sets.which for sets in sliced])] = _sliced_fractions(sliced)
+        frac[which] = _fractions_by_dimension(measured, deferred)
+    if deferred:
+        frac[np.concatenate([sets.which for sets in deferred])] = _deferred_fractions(deferred)
     return frac
 
 
@@ -295,14 +304,15 @@ class _Sets(NamedTuple):
         return _Sets(self.which[index], self.a[index], self.c[index], self.L[index])
 
 
-def _fractions_by_dimension(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
+def _fractions_by_dimension(sets: _Sets, deferred: list[_Sets]) -> NDArray[np.float64]:
     """Fill fractions of down-closed sets of ``h`` cutting rows each (``(N, h, n)``), by the coordinates they use.
 
     A coordinate no row of a set uses contributes its whole length to the volume and nothing to
     the fraction, so each set is measured in the coordinates its rows use (a hyperplane of a
     span vector supported on two fingers has a zero coefficient at the others): 4-finger sets
     that are 3-D go through the facet formula, 3-D ones that are 2-D through trapezoids. The
-    narrow 3-D sets are appended to ``sliced`` (NaN here), for one :func:`_sliced_fractions`.
+    narrow 3-D sets, and the 4-D ones the edge formula cannot vouch for, are appended to
+    ``deferred`` (NaN here), for one exact :func:`_deferred_fractions` per dimension.
     """
     N, h, n = sets.a.shape
     out = np.ones(N)
@@ -312,11 +322,11 @@ def _fractions_by_dimension(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.floa
             part = part._replace(
                 a=np.take_along_axis(part.a, index[:, None, :], axis=2), L=np.take_along_axis(part.L, index, axis=1)
             )
-        out[sub] = _fractions_in(part, sliced)
+        out[sub] = _fractions_in(part, deferred)
     return out
 
 
-def _fractions_in(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
+def _fractions_in(sets: _Sets, deferred: list[_Sets]) -> NDArray[np.float64]:
     """Fill fractions of down-closed sets whose ``h`` rows cut the box and use every coordinate."""
     a, c, L = sets.a, sets.c, sets.L
     N, h, d = a.shape
@@ -324,6 +334,13 @@ def _fractions_in(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
         return _one_row_fractions(a[:, 0], c[:, 0], L)
     if d == 2:
         return _down_closed_areas(a, c, L) / np.prod(L, axis=1)
+    if d == 4:
+        out, trusted = _edge_fractions(a * L[:, None, :], c)
+        doubtful = np.flatnonzero(~trusted)
+        if len(doubtful):
+            deferred.append(sets.take(doubtful))
+            out[doubtful] = np.nan
+        return out
     if d != 3:
         return polytope_volumes(a, c, L) / np.prod(L, axis=1)
     out = np.full(N, np.nan)
@@ -337,21 +354,43 @@ def _fractions_in(sets: _Sets, sliced: list[_Sets]) -> NDArray[np.float64]:
     for chosen, index in _by_count(_drop_implied_pairs(a[narrow], c[narrow], L[narrow])):
         sub = narrow[chosen]
         if index.shape[1] == h:  # nothing implied: sliced, with the other blocks' (NaN until then)
-            sliced.append(sets.take(sub))
+            deferred.append(sets.take(sub))
             continue
         rows, offsets = _rows_at(a[sub], c[sub], index)
-        out[sub] = _fractions_in(_Sets(sets.which[sub], rows, offsets, L[sub]), sliced)
+        out[sub] = _fractions_in(_Sets(sets.which[sub], rows, offsets, L[sub]), deferred)
     return out
 
 
-def _sliced_fractions(parts: list[_Sets]) -> NDArray[np.float64]:
-    """Fill fractions of 3-D sets of any numbers of rows, sliced: padded with rows ``0 <= 1``, then by rows left."""
+def _deferred_fractions(parts: list[_Sets]) -> NDArray[np.float64]:
+    """Fill fractions of sets left for the exact methods: one call per dimension, padded with rows ``0 <= 1``.
+
+    The narrow 3-D sets are sliced, the 4-D ones enumerated (:func:`polytope_volumes`); in the
+    order of ``parts``.
+    """
+    out = [np.empty(len(part.which)) for part in parts]
+    for d in sorted({part.a.shape[2] for part in parts}):
+        chosen = [k for k, part in enumerate(parts) if part.a.shape[2] == d]
+        values = _padded_exact_fractions([parts[k] for k in chosen])
+        bounds = np.cumsum([0] + [len(parts[k].which) for k in chosen])
+        for k, start, stop in zip(chosen, bounds[:-1], bounds[1:], strict=True):
+            out[k] = values[start:stop]
+    return np.concatenate(out)
+
+
+def _padded_exact_fractions(parts: list[_Sets]) -> NDArray[np.float64]:
+    """Fill fractions of sets of one dimension and any numbers of rows: padded, then by rows left.
+
+    The 4-D ones are few (what the edge formula could not vouch for) and their enumeration has a
+    high fixed cost, so they go through one call, padding and all.
+    """
     h = max(part.a.shape[1] for part in parts)
     rows = np.concatenate([np.pad(part.a, ((0, 0), (0, h - part.a.shape[1]), (0, 0))) for part in parts])
     offsets = np.concatenate(
         [np.pad(part.c, ((0, 0), (0, h - part.c.shape[1])), constant_values=1.0) for part in parts]
     )
     L = np.concatenate([part.L for part in parts])
+    if rows.shape[2] == 4:
+        return polytope_volumes(rows, offsets, L) / np.prod(L, axis=1)  # padding rows cut no face
     kept = _drop_implied_pairs(rows, offsets, L)  # and the padding: 0 <= 1 is implied by anything
     out = np.empty(len(rows))
     for sub, index in _by_count(kept):
@@ -1528,6 +1567,389 @@ def polytope_volumes(
     if sliced.any():
         volumes[sliced] = slice_volumes(a[sliced], c[sliced], L[sliced])
     return volumes
+
+
+# ============================================================================ 4-D: the edge formula
+class _EdgeLines(NamedTuple):
+    """Every line where three constraints of a 4-D set of ``h`` rows may meet in an edge (:func:`_edge_lines`).
+
+    A line is a ``k``-face of the cube (``4 - k`` coordinates fixed at 0 or 1, ``k = 1 .. 4``) and
+    ``k - 1`` rows. Constraints are numbered ``u_i >= 0`` as ``i``, ``u_i <= 1`` as ``4 + i``,
+    row ``j`` as ``8 + j``.
+    """
+
+    constraints: NDArray[np.intp]  # (t, 3) the three constraints of each line
+    face: NDArray[np.intp]  # (t,) its face of the cube, a column of low and high
+    rows: NDArray[np.intp]  # (t, 3) its rows, padded with h
+    low: NDArray[np.float64]  # (4, F) 1 where a face fixes the coordinate at 1
+    high: NDArray[np.float64]  # (4, F) 1 where it fixes it at 1 or leaves it free
+    fixed: NDArray[np.bool_]  # (4, t) the coordinates a line's face fixes
+    own_rows: NDArray[np.bool_]  # (h, t) the rows through a line
+
+
+@cache
+def _edge_lines(h: int) -> _EdgeLines:
+    n = 4
+    faces = [
+        (free, fixed, top)
+        for k in range(1, n + 1)
+        for free in itertools.combinations(range(n), k)
+        for fixed in [tuple(i for i in range(n) if i not in free)]
+        for top in itertools.product((0, 1), repeat=n - k)
+    ]
+    constraints, face_of, rows_of = [], [], []
+    for f, (free, fixed, top) in enumerate(faces):
+        for rows in itertools.combinations(range(h), len(free) - 1):
+            constraints.append([i + n * t for i, t in zip(fixed, top, strict=True)] + [2 * n + j for j in rows])
+            face_of.append(f)
+            rows_of.append(list(rows) + [h] * (3 - len(rows)))
+    low, high = np.zeros((n, len(faces))), np.zeros((n, len(faces)))
+    for f, (free, fixed, top) in enumerate(faces):
+        low[list(fixed), f] = high[list(fixed), f] = top
+        high[list(free), f] = 1.0
+    table = np.array(constraints, dtype=np.intp).reshape(-1, 3)
+    t = len(table)
+    fixed_mask, own_rows = np.zeros((n, t), dtype=bool), np.zeros((h, t), dtype=bool)
+    for k in range(3):
+        box = np.flatnonzero(table[:, k] < 2 * n)
+        fixed_mask[table[box, k] % n, box] = True
+        row = np.flatnonzero(table[:, k] >= 2 * n)
+        own_rows[table[row, k] - 2 * n, row] = True
+    lines = _EdgeLines(
+        table,
+        np.array(face_of, dtype=np.intp),
+        np.array(rows_of, dtype=np.intp).reshape(-1, 3),
+        low,
+        high,
+        fixed_mask,
+        own_rows,
+    )
+    for array in lines:
+        array.setflags(write=False)  # shared by every caller, on every thread
+    return lines
+
+
+def _edge_candidates(
+    w: NDArray[np.float64], c: NDArray[np.float64], lines: _EdgeLines
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """``(set, line)`` of the lines that may hold an edge: the face meets every row's half-space, its rows cut it.
+
+    The tests of :func:`_candidate_systems`, loosened by ``SYSTEM_CUT_RTOL`` so that rounding can
+    only keep a line (one that holds no edge has length 0).
+    """
+    N, h, n = w.shape
+    F = lines.low.shape[1]
+    flat = w.reshape(N * h, n)
+    low = (flat @ lines.low).reshape(N, h, F)
+    high = (flat @ lines.high).reshape(N, h, F)
+    low -= SYSTEM_CUT_RTOL
+    high += SYSTEM_CUT_RTOL
+    offsets = c[:, :, None]
+    meets = np.logical_and.reduce(offsets >= low, axis=1)  # (N, F)
+    cuts = np.ones((N, h + 1, F), dtype=bool)  # the padding row h cuts every face
+    np.logical_and(offsets > low, offsets < high, out=cuts[:, :h])
+    keep = meets[:, lines.face]
+    for k in range(3):
+        keep &= cuts[:, lines.rows[:, k], lines.face]
+    poly, kind = np.nonzero(keep)
+    return poly, kind
+
+
+def _constraint_cosines(unit: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """``(N, m, m)`` cosines, ``1 - cosine`` and ``sine^2`` between the constraint normals of 4-D sets.
+
+    The box's normals ``-e_i`` (constraints ``i``) and ``e_i`` (``4 + i``) exactly; a row and an
+    axis from the other coordinates' squares (``sin^2 = 1 - w_i^2`` is their sum); two rows from
+    ``|a - b|^2`` and ``|a + b|^2`` (``1 - cos = |a - b|^2 / 2``, ``sin^2 = |a - b|^2 |a + b|^2 / 4``):
+    accurate where normals are nearly parallel, where ``1 - cos^2`` would lose every digit.
+    """
+    N, h, n = unit.shape
+    m = 2 * n + h
+    eye = np.eye(n)
+    box = np.block([[eye, -eye], [-eye, eye]])
+    cosine = np.empty((N, m, m))
+    one_minus = np.empty((N, m, m))
+    sine2 = np.empty((N, m, m))
+    cosine[:, : 2 * n, : 2 * n] = box
+    one_minus[:, : 2 * n, : 2 * n] = 1.0 - box
+    sine2[:, : 2 * n, : 2 * n] = 1.0 - box * box
+    squares = unit * unit
+    others = np.maximum(last_sums(squares)[:, :, None] - squares, 0.0)  # (N, h, n)
+    rows = slice(2 * n, m)
+    for faces, sign in ((slice(0, n), -1.0), (slice(n, 2 * n), 1.0)):
+        along = sign * unit
+        # 1 - cos where cos ~ 1 (a row along an axis): (1 - cos^2) / (1 + cos), without cancelling.
+        close = np.where(along > 0, others / (1.0 + along), 1.0 - along)
+        for table, value in ((cosine, along), (one_minus, close), (sine2, others)):
+            table[:, rows, faces] = value
+            table[:, faces, rows] = value.transpose(0, 2, 1)
+    minus = unit[:, :, None, :] - unit[:, None, :, :]
+    plus = unit[:, :, None, :] + unit[:, None, :, :]
+    minus2, plus2 = np.einsum("nabi,nabi->nab", minus, minus), np.einsum("nabi,nabi->nab", plus, plus)
+    cosine[:, rows, rows] = 0.25 * (plus2 - minus2)
+    one_minus[:, rows, rows] = 0.5 * minus2
+    sine2[:, rows, rows] = 0.25 * minus2 * plus2
+    return cosine, one_minus, sine2
+
+
+def _dot4(U: list[NDArray[np.float64]], V: list[NDArray[np.float64]]) -> NDArray[np.float64]:
+    return U[0] * V[0] + U[1] * V[1] + U[2] * V[2] + U[3] * V[3]
+
+
+def _cofactors(
+    X: list[NDArray[np.float64]], Y: list[NDArray[np.float64]], Z: list[NDArray[np.float64]]
+) -> list[NDArray[np.float64]]:
+    """``d`` with ``det[X; Y; Z; v] = d . v`` (the 4-D cross product), for vectors as lists of coordinates."""
+
+    def minor(i: int, j: int, k: int) -> NDArray[np.float64]:
+        return (
+            X[i] * (Y[j] * Z[k] - Y[k] * Z[j]) - X[j] * (Y[i] * Z[k] - Y[k] * Z[i]) + X[k] * (Y[i] * Z[j] - Y[j] * Z[i])
+        )
+
+    return [-minor(1, 2, 3), minor(0, 2, 3), -minor(0, 1, 3), minor(0, 1, 2)]
+
+
+#: The pairs of a line's three constraints, each with the one left.
+_EDGE_PAIRS = (((0, 1), 2), ((0, 2), 1), ((1, 2), 0))
+
+
+def _edge_weights(
+    e: list[NDArray[np.float64]],
+    cosine: dict[tuple[int, int], NDArray[np.float64]],
+    one_minus: dict[tuple[int, int], NDArray[np.float64]],
+    sine2: dict[tuple[int, int], NDArray[np.float64]],
+) -> NDArray[np.float64]:
+    """``W_E`` times the 3-volume of the normals: the sum over a line's six flags of ``h_F h_FG h_GE``.
+
+    For the 2-face ``G`` of constraints ``(a, b)`` (unit normals at cosine ``g``, offsets
+    ``e_a, e_b`` from the apex) its two flags add
+    ``e_a (e_b - g e_a) / sin + e_b (e_a - g e_b) / sin = ((1 - g)(e_a^2 + e_b^2) - (e_a - e_b)^2) / sin``;
+    the edge lies at ``(e_x - n_x . p_G) sin / vol3`` from ``G``'s foot of the apex
+    ``p_G = alpha n_a + beta n_b`` within ``G``, so the sines cancel.
+    """
+    W = np.zeros_like(e[0])
+    for (a, b), x in _EDGE_PAIRS:
+        g = cosine[a, b]
+        s2 = np.where(sine2[a, b] > 0, sine2[a, b], 1.0)
+        flags = one_minus[a, b] * (e[a] * e[a] + e[b] * e[b]) - (e[a] - e[b]) ** 2
+        foot = ((e[a] - g * e[b]) * _pair(cosine, a, x) + (e[b] - g * e[a]) * _pair(cosine, b, x)) / s2
+        W += flags * (e[x] - foot)
+    return W
+
+
+def _pair(table: dict[tuple[int, int], NDArray[np.float64]], a: int, b: int) -> NDArray[np.float64]:
+    return table[(a, b) if a < b else (b, a)]
+
+
+#: Lines whose normals' 3-volume is below this get their foot of the centre refined once (the
+#: Gram system's condition is the square of theirs).
+_REFINE_BELOW = 0.1
+#: A line this close to meeting a set (in unit-cube lengths) counts as meeting it, for the doubts.
+_LIVE_MARGIN = 1e-6
+
+
+def _edge_fractions(w: NDArray[np.float64], c: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """``vol{u in [0, 1]^4 : w_j . u <= c_j}`` for ``(N, h, 4)`` rows ``w >= 0``, from the lengths of its edges.
+
+    The facet formula ``vol_d(P) = (1/d) sum_F h_F vol_(d-1)(F)`` (``h_F`` the signed distance
+    from an apex to facet ``F``'s hyperplane), applied three times with the apex projected onto
+    each face in turn, is a sum over the flags *facet ⊃ 2-face ⊃ edge*:
+    ``vol(P) = (1/24) sum_E W_E len(E)``. An edge lies on a line where three constraints meet
+    (box faces and rows), and ``W_E`` is a closed form in those three constraints alone
+    (:func:`_edge_weights`): no vertex enumeration, no triangulation. Every line that may hold an
+    edge (:func:`_edge_candidates`) is clipped by the other constraints in closed form. The apex is
+    the centre of the cube, so every distance that counts is at most 1 (a face whose hyperplane
+    misses the cube has no edge) and the terms cannot cancel beyond rounding.
+
+    The sum counts an edge once per triple of constraints through it: right when exactly three
+    contain it. Where more do (the row hyperplanes of a 4-finger candidate often share a line),
+    a symbolic perturbation of the offsets decides, for every line alike, whether a constraint
+    that contains it keeps it or cuts it off (:func:`_perturbed_keeps`), so the sum is the volume
+    of the perturbed polytope in the limit, the data's.
+
+    Floating point decides only what it can: a line's three normals have a 3-volume of at least
+    ``EDGE_LINE_SINE`` (below ``EDGE_DEPENDENT_SINE`` they meet in no line); another constraint
+    crosses it at a 4-volume of at least ``EDGE_CROSSING_SINE``, or contains it to
+    ``EDGE_CONTAINS_RTOL``, or misses it, parallel or beyond the cube, by ``EDGE_DECIDED_RTOL``.
+    A set with anything in between on a line that may meet it is returned untrusted, for the
+    caller to enumerate.
+
+    Returns
+    -------
+    ``(fractions, trusted)``, both ``(N,)``.
+    """
+    N, h, n = w.shape
+    m = 2 * n + h
+    lines = _edge_lines(h)
+    norms = np.sqrt(np.einsum("nhi,nhi->nh", w, w))
+    unit = w / norms[:, :, None]
+    normals = np.zeros((N, m, n))  # u_i >= 0 has normal -e_i, u_i <= 1 has e_i, then the rows'
+    normals[:, :n] = -np.eye(n)
+    normals[:, n : 2 * n] = np.eye(n)
+    normals[:, 2 * n :] = unit
+    offsets = np.full((N, m), 0.5)  # from the centre of the cube
+    offsets[:, 2 * n :] = (c - 0.5 * last_sums(w)) / norms
+    poly, kind = _edge_candidates(w, c, lines)
+    through = lines.constraints[kind]  # (D, 3)
+    at = poly[:, None] * m + through  # each constraint's place in (N, m) arrays
+    by_coordinate = [np.ascontiguousarray(normals[:, :, i]).reshape(-1) for i in range(n)]
+    X, Y, Z = ([np.take(coordinate, at[:, k]) for coordinate in by_coordinate] for k in range(3))
+    e = [np.take(offsets.reshape(-1), at[:, k]) for k in range(3)]
+    tables = _constraint_cosines(unit)
+    cosine, one_minus, sine2 = (
+        {pair: np.take(table.reshape(-1), at[:, pair[0]] * m + through[:, pair[1]]) for pair, _ in _EDGE_PAIRS}
+        for table in tables
+    )
+    d = _cofactors(X, Y, Z)
+    volume3 = np.sqrt(_dot4(d, d))
+    line = volume3 >= EDGE_LINE_SINE
+    nearly = (volume3 > EDGE_DEPENDENT_SINE) & ~line
+    safe = np.where(line, volume3, 1.0)
+    gram = _gram_inverse(cosine, sine2, safe * safe)
+    x0 = gram.foot((X, Y, Z), e, line & (volume3 < _REFINE_BELOW))
+    W = _edge_weights(e, cosine, one_minus, sine2) / safe
+    direction = [component / safe for component in d]
+    upper, lower, weak = _clipped(
+        direction, x0, unit, offsets, poly, kind, lines, np.where(line, EDGE_CROSSING_SINE / safe, 0.0)
+    )
+    cut_off = ~line
+    doubtful = np.zeros(len(poly), dtype=bool)
+    if weak is not None:
+        q, on, s, r = weak
+        # Both scaled by the 3-volume are the 4-volume of the four normals and the consistency
+        # determinant: symmetric in the four constraints, the same decision from each of their lines.
+        S4, R4 = np.abs(s) * volume3[on], np.abs(r) * volume3[on]
+        contains = (S4 <= EDGE_CONTAINS_RTOL) & (R4 <= EDGE_CONTAINS_RTOL)
+        away = ~contains & (np.abs(r) > 1.5 * np.abs(s)) & (R4 >= EDGE_DECIDED_RTOL)  # |t| <= 1 in the cube
+        doubtful[on[~contains & ~away]] = True
+        cut_off[on[away & (r < 0)]] = True
+        inside = np.flatnonzero(contains)
+        if len(inside):
+            q, on = q[inside], on[inside]
+            toward = [np.take(tables[0].reshape(-1), at[on, k] * m + q) for k in range(3)]
+            keeps, sure = _perturbed_keeps(through[on], q, gram.take(on).solve(toward))
+            cut_off[on[~keeps]] = True
+            doubtful[on[~sure]] = True
+    span = upper - lower
+    length = np.where(cut_off, 0.0, np.maximum(span, 0.0))
+    doubt = (doubtful & ~cut_off & (span > -_LIVE_MARGIN)) | nearly
+    trusted = np.bincount(poly, weights=doubt, minlength=N) == 0
+    return np.bincount(poly, weights=W * length, minlength=N) / 24.0, trusted
+
+
+class _GramInverse(NamedTuple):
+    """The inverses of lines' ``3 x 3`` Gram matrices of unit normals, as adjugates over determinants."""
+
+    adjugate: tuple[tuple[NDArray[np.float64], ...], ...]
+    det: NDArray[np.float64]
+
+    def take(self, index: NDArray[np.intp]) -> _GramInverse:
+        return _GramInverse(tuple(tuple(entry[index] for entry in row) for row in self.adjugate), self.det[index])
+
+    def solve(self, rhs: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
+        return [(row[0] * rhs[0] + row[1] * rhs[1] + row[2] * rhs[2]) / self.det for row in self.adjugate]
+
+    def foot(
+        self, V: tuple[list[NDArray[np.float64]], ...], e: list[NDArray[np.float64]], refine: NDArray[np.bool_]
+    ) -> list[NDArray[np.float64]]:
+        """The point of each line nearest the apex, ``V^T G^-1 e``, refined once where ``refine``."""
+        lam = self.solve(e)
+        x0 = [lam[0] * V[0][i] + lam[1] * V[1][i] + lam[2] * V[2][i] for i in range(4)]
+        again = np.flatnonzero(refine)
+        if len(again):
+            part = [[coordinate[again] for coordinate in vector] for vector in V]
+            near = [coordinate[again] for coordinate in x0]
+            step = self.take(again).solve([e[k][again] - _dot4(part[k], near) for k in range(3)])
+            for i in range(4):
+                x0[i][again] += step[0] * part[0][i] + step[1] * part[1][i] + step[2] * part[2][i]
+        return x0
+
+
+def _gram_inverse(
+    cosine: dict[tuple[int, int], NDArray[np.float64]],
+    sine2: dict[tuple[int, int], NDArray[np.float64]],
+    det: NDArray[np.float64],
+) -> _GramInverse:
+    """``[[1, g01, g02], [g01, 1, g12], [g02, g12, 1]]^-1``; the diagonal minors are the accurate ``sine^2``."""
+    g01, g02, g12 = cosine[0, 1], cosine[0, 2], cosine[1, 2]
+    a01, a02, a12 = g02 * g12 - g01, g01 * g12 - g02, g01 * g02 - g12
+    return _GramInverse(((sine2[1, 2], a01, a02), (a01, sine2[0, 2], a12), (a02, a12, sine2[0, 1])), det)
+
+
+def _clipped(
+    direction: list[NDArray[np.float64]],
+    x0: list[NDArray[np.float64]],
+    unit: NDArray[np.float64],
+    offsets: NDArray[np.float64],
+    poly: NDArray[np.intp],
+    kind: NDArray[np.intp],
+    lines: _EdgeLines,
+    crossing: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], tuple[NDArray[Any], ...] | None]:
+    """Each line ``x0 + t direction`` clipped by the constraints not through it: ``t`` in ``[lower, upper]``.
+
+    A constraint crossing the line with ``|s| >= crossing`` (``s`` its normal along the
+    direction) bounds ``t`` by ``r / s`` (``r`` its slack at ``x0``); the others, nearly parallel,
+    are returned as ``(constraint, line, s, r)`` for the caller to decide. Of a coordinate the
+    line's face fixes, one face is through the line and the other parallel, a unit away. One
+    ``(D,)`` array at a time: ``(h, D)`` ones are slower to gather and fall out of cache.
+    """
+    n = 4
+    D = len(poly)
+    upper, lower = np.full(D, np.inf), np.full(D, -np.inf)
+    line = crossing > 0
+    weak: list[tuple[NDArray[Any], ...]] = []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i in range(n):  # 0 <= u_i <= 1, about the centre: |x0_i + t d_i| <= 1/2
+            d, x = direction[i], x0[i]
+            free = ~lines.fixed[i][kind]
+            strong = (np.abs(d) >= crossing) & free
+            inverse = 1.0 / d
+            centre, half = -x * inverse, 0.5 * np.abs(inverse)
+            np.minimum(upper, np.where(strong, centre + half, np.inf), out=upper)
+            np.maximum(lower, np.where(strong, centre - half, -np.inf), out=lower)
+            parallel = np.flatnonzero(free & ~strong & line)
+            if len(parallel):
+                for q, sign in ((i, -1.0), (n + i, 1.0)):
+                    weak.append((np.full(len(parallel), q), parallel, sign * d[parallel], 0.5 - sign * x[parallel]))
+        by_row = np.ascontiguousarray(unit.transpose(1, 2, 0))  # (h, n, N)
+        for j in range(unit.shape[1]):
+            row = [np.take(by_row[j, i], poly) for i in range(n)]
+            s = _dot4(row, direction)
+            r = np.take(offsets[:, 2 * n + j], poly) - _dot4(row, x0)
+            other = ~lines.own_rows[j][kind]
+            crosses = (np.abs(s) >= crossing) & other
+            ratio = r / s
+            np.minimum(upper, np.where(crosses & (s > 0), ratio, np.inf), out=upper)
+            np.maximum(lower, np.where(crosses & (s < 0), ratio, -np.inf), out=lower)
+            parallel = np.flatnonzero(other & ~crosses & line)
+            if len(parallel):
+                weak.append((np.full(len(parallel), 2 * n + j), parallel, s[parallel], r[parallel]))
+    if not weak:
+        return upper, lower, None
+    return upper, lower, tuple(np.concatenate(part) for part in zip(*weak, strict=True))
+
+
+def _perturbed_keeps(
+    through: NDArray[np.intp], q: NDArray[np.intp], lam: list[NDArray[np.float64]]
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Whether constraint ``q``, containing the line of constraints ``through``, keeps it under the perturbation.
+
+    Offsets ``e_k`` become ``e_k + eps^(k + 1)``. With ``n_q = sum lam_k n_k`` over the line's
+    constraints, ``q``'s slack on the moved line is ``eps^(q+1) - sum lam_k eps^(k+1)``: its sign is
+    that of the coefficient of the lowest-numbered constraint with one (``q``'s is 1).
+    Coefficients within ``EDGE_PERTURBATION_ZERO`` are structural zeros; between it and
+    ``EDGE_PERTURBATION_SURE``, ``sure`` is False.
+    """
+    K = len(q)
+    coefficient = np.stack([-lam[0], -lam[1], -lam[2], np.ones(K)], axis=1)
+    index = np.concatenate([through, q[:, None]], axis=1)
+    size = np.abs(coefficient)
+    sure = ~np.any((size > EDGE_PERTURBATION_ZERO) & (size < EDGE_PERTURBATION_SURE), axis=1)
+    coefficient = np.where(size <= EDGE_PERTURBATION_ZERO, 0.0, coefficient)
+    ordered = np.take_along_axis(coefficient, np.argsort(index, axis=1), axis=1)
+    leading = ordered[np.arange(K), np.argmax(ordered != 0, axis=1)]
+    return leading > 0, sure
 
 
 # ============================================================================ one candidate
