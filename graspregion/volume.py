@@ -30,21 +30,28 @@ down-closed: non-empty exactly when every ``c_j >= 0``, and then the corner ``0`
    to intervals in closed form. No decision depends on a tolerance except which system solutions
    may be vertex heights, and an extra breakpoint costs time, never accuracy: the result is
    continuous in the data, whatever the degeneracy.
-3. *4 or more dimensions: a pulling triangulation.* Vertices come from batched exact enumeration
-   (:func:`graspregion.polytope.box_vertices`), refined in double-double precision where their
-   systems are ill-conditioned so that incidences are exact; a face is the bit mask of the
-   vertices on it; the simplices ``(w_D, w_F1, ..., last vertex)`` of the complete chains of
-   faces, each pulled from its first vertex, triangulate ``D``. Pulling from the corner ``0``
-   skips its lower box faces at once. Floating point decides only what it can: a slack beyond
-   ``INCIDENCE_CLEAR_RTOL`` has the sign of its float value. In a *narrow* failing set (two
-   constraint normals at a sine below ``NARROW_SINE``, as at small ``mu``) every closer one
-   (floating point cannot tell ``0`` from ``1e-16``), and everywhere every possible vertex of a
-   system with condition above ``CONDITION_MAX`` or a slack between ``INCIDENCE_TIGHT_RTOL`` and
-   ``INCIDENCE_CLEAR_RTOL``, is decided in exact rational arithmetic on the float data; in a wide
-   one, a slack within ``INCIDENCE_TIGHT_RTOL`` is rounding (a vertex where more than ``n``
-   constraints meet, split into a cluster ~1e-16 wide: one vertex again).
+3. *4 dimensions: the edge formula*, the facet formula applied three times about the centre of
+   the cube, ``vol = (1/24) sum_E W_E len(E)`` over the edges, each edge on a line of three
+   constraints whose weight ``W_E`` is a closed form in them (:func:`_edge_fractions`): every
+   candidate line is clipped in closed form, edges in more than three constraints are counted by
+   a symbolic perturbation of the offsets, and a set with an ill-conditioned line or crossing
+   (the ``EDGE_*`` tolerances) goes to the triangulation below.
+4. *5 or more dimensions, and what the edge formula leaves: a pulling triangulation.* Vertices
+   come from batched exact enumeration (:func:`graspregion.polytope.box_vertices`), refined in
+   double-double precision where their systems are ill-conditioned so that incidences are exact;
+   a face is the bit mask of the vertices on it; the simplices ``(w_D, w_F1, ..., last vertex)``
+   of the complete chains of faces, each pulled from its first vertex, triangulate ``D``.
+   Pulling from the corner ``0`` skips its lower box faces at once. Floating point decides only
+   what it can: a slack beyond ``INCIDENCE_CLEAR_RTOL`` has the sign of its float value. In a
+   *narrow* failing set (two constraint normals at a sine below ``NARROW_SINE``, as at small
+   ``mu``) every closer one (floating point cannot tell ``0`` from ``1e-16``), and everywhere
+   every possible vertex of a system with condition above ``CONDITION_MAX`` or a slack between
+   ``INCIDENCE_TIGHT_RTOL`` and ``INCIDENCE_CLEAR_RTOL``, is decided in exact rational
+   arithmetic on the float data; in a wide one, a slack within ``INCIDENCE_TIGHT_RTOL`` is
+   rounding (a vertex where more than ``n`` constraints meet, split into a cluster ~1e-16 wide:
+   one vertex again).
 
-4. *One region* (:func:`region_fill_fraction`, ``Region.volume``): with 2 or 3 edges the unit
+5. *One region* (:func:`region_fill_fraction`, ``Region.volume``): with 2 or 3 edges the unit
    cube's oriented boundary is clipped by the rows (each cut point shared by its two faces, so the
    boundary stays closed whatever a rounded sign decides) and the signed volume taken; with 4, a
    plain-float clipping of the cube with the rows pushed out by ``CLIP_PUSH_RTOL`` so that
@@ -1679,7 +1686,7 @@ def _constraint_cosines(unit: NDArray[np.float64]) -> tuple[NDArray[np.float64],
     for faces, sign in ((slice(0, n), -1.0), (slice(n, 2 * n), 1.0)):
         along = sign * unit
         # 1 - cos where cos ~ 1 (a row along an axis): (1 - cos^2) / (1 + cos), without cancelling.
-        close = np.where(along > 0, others / (1.0 + along), 1.0 - along)
+        close = np.where(along > 0, others / np.maximum(1.0 + along, 1.0), 1.0 - along)
         for table, value in ((cosine, along), (one_minus, close), (sine2, others)):
             table[:, rows, faces] = value
             table[:, faces, rows] = value.transpose(0, 2, 1)

@@ -692,3 +692,79 @@ def test_last_axis_reductions_equal_numpys():
     mask = x > 0.3
     assert np.array_equal(last_counts(mask), mask.sum(axis=-1))
     assert np.array_equal(last_counts(np.ones((3, 300), dtype=bool)), np.full(3, 300))  # no uint8 overflow
+
+
+def degenerate_four_dimensional_sets(rng):
+    """4-D down-closed sets in the unit cube, ``(rows, offsets)``, with dyadic data (exact in floats).
+
+    Four rows containing one line (as the row hyperplanes of 4-finger candidates often do), three
+    containing one 2-plane, two-finger rows through corners and edges of the box, duplicated and
+    parallel rows, rows through the centre and through one point, and generic ones.
+    """
+    cases = []
+    point = np.array([0.5, 0.25, 0.25, 0.5])
+    for trial in range(6):
+        # Rows orthogonal to (0, 0, 1, -1) (and to (1, -1, 0, 0) for the last two) contain the line through point.
+        p, q, r = rng.integers(1, 8, 3) / 8.0
+        rows = [np.array([p, q, r, r]), np.array([q, p, r / 2, r / 2]), np.array([r, r, p, p]), np.array([p, p, q, q])]
+        cases.append((np.array(rows[: 3 + trial % 2]), np.array([row @ point for row in rows[: 3 + trial % 2]])))
+    for corner in ([1.0, 0.0], [0.0, 1.0], [0.5, 1.0]):
+        # A two-finger row through a corner (or an edge's midpoint) of the (u_0, u_1) square: its
+        # hyperplane holds a 2-face of the cube, three constraints through one 2-plane.
+        rows = np.array([[1.0, 1.0, 0.0, 0.0], [0.25, 0.5, 0.75, 0.5], [0.0, 0.5, 0.5, 1.0]])
+        cases.append((rows, np.array([rows[0, :2] @ corner, 0.75, 0.875])))
+    rows = np.array([[0.5, 0.25, 0.75, 0.5], [0.5, 0.25, 0.75, 0.5], [0.25, 0.75, 0.0, 0.5]])
+    cases.append((rows, np.array([0.75, 0.75, 0.5])))  # duplicated
+    cases.append(
+        (np.array([[0.5, 0.25, 0.75, 0.5], [1.0, 0.5, 1.5, 1.0], [0.25, 0.75, 0.0, 0.5]]), np.array([0.75, 1.25, 0.5]))
+    )
+    centre = np.full(4, 0.5)
+    rows = rng.integers(0, 5, (5, 4)) / 4.0
+    rows[rows.sum(axis=1) == 0, 0] = 0.5
+    cases.append((rows, rows @ centre))  # five rows through the centre
+    cases.append((rows[:4], rows[:4] @ np.array([0.25, 0.5, 0.75, 0.25])))  # four through one point
+    for _ in range(4):
+        rows = rng.integers(0, 9, (4, 4)) / 8.0
+        rows[rng.integers(0, 4, 4), np.arange(4)] = 0.0  # rows on two or three coordinates
+        rows[rows.sum(axis=1) == 0, 1] = 0.5
+        cases.append((rows, np.round(rng.uniform(0.2, 0.8, 4) * rows.sum(axis=1) * 64) / 64))
+    return cases
+
+
+def test_edge_formula_against_exact_rationals(monkeypatch):
+    """The 4-D edge formula on degenerate sets equals exact rational arithmetic wherever it vouches
+    for its answer; and the symbolic perturbation is what makes it right where edges lie on more
+    than three constraints (counting every such line kills the agreement)."""
+    from graspregion import volume
+
+    cases = degenerate_four_dimensional_sets(np.random.default_rng(41))
+    exact = np.array([exact_down_closed(rows, offsets, np.ones(4)) for rows, offsets in cases])
+
+    def batched():
+        h = max(len(rows) for rows, _ in cases)
+        w = np.zeros((len(cases), h, 4))
+        c = np.zeros((len(cases), h))
+        out, trusted = np.zeros(len(cases)), np.zeros(len(cases), dtype=bool)
+        for size in sorted({len(rows) for rows, _ in cases}):
+            chosen = [k for k, (rows, _) in enumerate(cases) if len(rows) == size]
+            w = np.array([cases[k][0] for k in chosen])
+            c = np.array([cases[k][1] for k in chosen])
+            out[chosen], trusted[chosen] = volume._edge_fractions(w, c)
+        return out, trusted
+
+    got, trusted = batched()
+    assert trusted.sum() >= len(cases) - 2, trusted
+    assert np.max(np.abs(got - exact)[trusted]) <= 1e-14
+    monkeypatch.setattr(volume, "_perturbed_keeps", lambda through, q, lam: (np.ones(len(q), bool),) * 2)
+    careless, _ = batched()
+    assert np.max(np.abs(careless - exact)) > 1e-3
+
+
+def test_four_dimensional_degenerate_sets_batched_against_exact_rationals():
+    """The same sets through the whole batched path (both failing sets, box lengths not 1)."""
+    rng = np.random.default_rng(42)
+    cases = []
+    for rows, offsets in degenerate_four_dimensional_sets(rng):
+        L = rng.integers(2, 9, 4) / 4.0
+        cases.append((rows / L, offsets, L))  # the same set, in a box of lengths L
+    check_failing_sets(cases, 1e-12)
