@@ -247,11 +247,12 @@ def _down_closed_frame(
             raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
     np.maximum(a, 0.0, out=a)
     norms = np.sqrt(np.einsum("kjn,kjn->kj", a, a))
-    good = mask & (norms > 0)
-    safe = np.where(good, norms, 1.0)
+    safe = np.where(mask & (norms > 0), norms, 1.0)
     a /= safe[:, :, None]
     L = lengths / scale[:, None]
-    sb = np.where(good, s[:, None] * b / (safe * scale[:, None]), 0.0)
+    # A row of zeros is the constant b: it empties one failing set (0 <= -s b, or 0 <= s b, fails),
+    # or neither, exactly as in the float data.
+    sb = np.where(mask, s[:, None] * b / (safe * scale[:, None]), 0.0)
     reach = np.einsum("kjn,kn->kj", a, L)
     return a, -sb, reach + sb, L, reach
 
@@ -1785,6 +1786,20 @@ def _edge_fractions(w: NDArray[np.float64], c: NDArray[np.float64]) -> tuple[NDA
     -------
     ``(fractions, trusted)``, both ``(N,)``.
     """
+    N, h, _ = w.shape
+    step = max(1, _EDGE_ENTRIES // len(_edge_lines(h).constraints))  # bounded memory: (sets, lines) arrays
+    if N <= step:
+        return _edge_block(w, c)
+    parts = [_edge_block(w[start : start + step], c[start : start + step]) for start in range(0, N, step)]
+    return np.concatenate([part[0] for part in parts]), np.concatenate([part[1] for part in parts])
+
+
+#: Entries of the (sets, possible lines) arrays of one block of :func:`_edge_fractions`.
+_EDGE_ENTRIES = 1 << 20
+
+
+def _edge_block(w: NDArray[np.float64], c: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """:func:`_edge_fractions` of one block of sets."""
     N, h, n = w.shape
     m = 2 * n + h
     lines = _edge_lines(h)
@@ -2034,6 +2049,7 @@ def _enumerated_fill_fraction(A: ArrayLike, b: ArrayLike, lengths: ArrayLike, sc
         raise ValueError("hyperplane coefficients of one candidate must all have one sign (eq. 14)")
     np.maximum(a, 0.0, out=a)
     norms = np.sqrt(np.einsum("jn,jn->j", a, a))
+    norms = np.where(norms > 0, norms, 1.0)  # a row of zeros: the constant b (see _down_closed_frame)
     a /= norms[:, None]
     Lu = np.asarray(lengths, dtype=float) / scale
     sb = (s / scale) * np.asarray(b, dtype=float) / norms

@@ -768,3 +768,23 @@ def test_four_dimensional_degenerate_sets_batched_against_exact_rationals():
         L = rng.integers(2, 9, 4) / 4.0
         cases.append((rows / L, offsets, L))  # the same set, in a box of lengths L
     check_failing_sets(cases, 1e-12)
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+@pytest.mark.parametrize("offset", [-1.0, 0.0, 0.5])
+def test_a_row_of_zeros_is_a_constant_boundary_function(n, offset):
+    """``g_j = b_j`` everywhere: it empties one failing set or none (found by the independent
+    4-finger test; it used to be ignored). One candidate and batched, against exact rationals."""
+    from oracles.exact import exact_region_volume
+
+    A = np.zeros((n, 3))
+    A[:2, 1] = [1.0, 1.0]
+    A[1:, 2] = 0.5
+    b = np.array([offset, -1.0, -0.25])
+    L = np.ones(n)
+    exact = float(exact_region_volume(A, b, L))
+    assert abs(region_fill_fraction(A, b, L, 1.0) - exact) <= 1e-14
+    assert abs(region_volumes(A[None], b[None], np.ones((1, 3), bool), L[None], 1.0)[0] - exact) <= 1e-14
+    if offset:
+        ignored = float(exact_region_volume(A[:, 1:], b[1:], L))
+        assert abs(ignored - exact) > 0.01  # so the test sees a row that is ignored

@@ -22,9 +22,16 @@ Groups of cases (``n = 4`` unless said):
 ``near``
     The exact arrangements perturbed by a relative 1e-15 ... 1e-3 (rows and offsets, or offsets
     only: zero coefficients stay zero), and nearly parallel rows (angles 1e-8, 1e-5, 1e-3).
+``threshold``
+    The same perturbations and angles between the decades (3e-14 ... 3e-4, 5e-14 ... 2e-3), on
+    either side of any 1e-k threshold a fast method may use.
 ``beyond``
     Rows the real problem does not produce but the contract allows: 4 or 1 nonzero coefficients
-    (hyperplanes on a box facet), all-zero rows with any offset.
+    (hyperplanes on a box facet), an all-zero row with a zero offset.
+``zero-row``
+    An all-zero valid row with a nonzero offset (``g_j = b_j`` constant, so one failing set is
+    empty). It used to be ignored, as if always satisfied (found by this file); kept apart, with
+    the batch of them checked on its own.
 ``n3``, ``n2``
     A few generic and degenerate cases with 3 and 2 fingers.
 
@@ -233,28 +240,31 @@ PERTURBED = (
     "point6",
 )
 OFFSETS_ONLY = ("line4-skew", "corner-2nz", "vertex5", "point6")
+THRESHOLD_PERTURBED = ("line4-skew", "line4-in-facet", "plane3-span-3nz", "touch-origin", "point6")
+THRESHOLD_EPSILONS = (3e-14, 3e-13, 3e-12, 3e-11, 3e-10, 3e-9, 3e-8, 3e-7, 3e-6, 3e-5, 3e-4)
+THRESHOLD_ANGLES = (5e-14, 2e-13, 5e-6, 2e-5, 5e-5, 2e-4, 5e-4, 2e-3)
 
 
-def _perturbed(case: Case, eps: float, *, rows: bool, offsets: bool, tag: str):
+def _perturbed(case: Case, eps: float, *, rows: bool, offsets: bool, tag: str, group: str = "near"):
     rng = np.random.default_rng(_seed(case.name + tag))
     A = case.A * (1.0 + eps * rng.uniform(-1.0, 1.0, case.A.shape)) if rows else case.A.copy()  # zeros stay 0
     size = np.abs(case.A).T @ case.L  # the row's magnitude over the box
     b = case.b + eps * size * rng.uniform(-1.0, 1.0, case.J) if offsets else case.b.copy()
-    _add("near", f"{case.name}~{tag}{eps:.0e}", A.T, b, case.L)
+    _add(group, f"{case.name}~{tag}{eps:.0e}", A.T, b, case.L)
 
 
-def _nearly_parallel(theta: float):
+def _nearly_parallel(theta: float, group: str):
     # Angles between the two first rows are about theta.
     d = 2 * theta
     _add(
-        "near",
+        group,
         f"np-2face-{theta:.0e}",  # (1,1,0,0) and (1,1+d,0,0), both b=-1: they meet on the box 2-face l1=1,l2=0
         [(1, 1, 0, 0), (1, 1 + d, 0, 0), (0, 0, 1, 1), (0, 1, 1, 0)],
         [-1.0, -1.0, -1.0, -0.75],
         U,
     )
     _add(
-        "near",
+        group,
         f"np-cross-{theta:.0e}",  # meet on l1 = l2 = 1/2, inside the box
         [(1, 1, 0, 0), (1 + theta, 1 - theta, 0, 0), (1, 0, 1, 0), (0, 0, 1, 1)],
         [-1.0, -1.0, -1.0, -1.0],
@@ -262,14 +272,14 @@ def _nearly_parallel(theta: float):
     )
     e = theta * math.sqrt(2.0)
     _add(
-        "near",
+        group,
         f"np-third-{theta:.0e}",  # meet on l1 + l2 = 1, l3 = 1/2; the second row gains a third coordinate
         [(1, 1, 0, 0), (1, 1, e, 0), (0, 1, 0, 1), (0, 0, 1, 1)],
         [-1.0, -1.0 - e / 2, -1.0, -1.0],
         U,
     )
     _add(
-        "near",
+        group,
         f"np-offset-{theta:.0e}",  # almost the same hyperplane, slightly moved
         [(1, 1, 1, 0), (1, 1 + d, 1, 0), (1, 0, 0, 1)],
         [-1.5, -1.5 - d / 4 - 1e-3 * theta, -1.0],
@@ -285,7 +295,13 @@ def _build_near():
         for eps in (1e-15, 1e-9, 1e-3):
             _perturbed(CASES[name], eps, rows=False, offsets=True, tag="b")
     for theta in ANGLES:
-        _nearly_parallel(theta)
+        _nearly_parallel(theta, "near")
+    # Between the decades: perturbations and angles on either side of any 1e-k threshold.
+    for name in THRESHOLD_PERTURBED:
+        for eps in THRESHOLD_EPSILONS:
+            _perturbed(CASES[name], eps, rows=True, offsets=True, tag="Ab", group="threshold")
+    for theta in THRESHOLD_ANGLES:
+        _nearly_parallel(theta, "threshold")
 
 
 # -------------------------------------------------------------------------------------- beyond
@@ -300,9 +316,13 @@ def _build_beyond():
     _add("beyond", "beyond-1nz-cut", [(1, 0, 0, 0), (0, 1, 1, 0), (0, 0, 1, 1)], [-0.5, -1.0, -1.0], U)
     _add("beyond", "beyond-1nz-facet", [(1, 0, 0, 0), (0, 1, 1, 0), (0, 0, 1, 1)], [-1.0, -1.0, -1.0], U)
     _add("beyond", "beyond-1nz-origin-facet", [(0, 2, 0, 0), (1, 1, 0, 0), (0, 0, 1, 1)], [0.0, -1.0, -1.0], U)
-    _add("beyond", "beyond-zero-row-neg", [(0, 0, 0, 0), (1, 1, 0, 0), (0, 0, 1, 1)], [-1.0, -1.0, -1.0], U)
-    _add("beyond", "beyond-zero-row-pos", [(0, 0, 0, 0), (1, 1, 0, 0), (0, 1, 1, 1)], [0.5, -1.0, -1.0], U)
     _add("beyond", "beyond-zero-row-zero", [(0, 0, 0, 0), (1, 1, 0, 0), (0, 1, 1, 1)], [0.0, -1.0, -1.0], U)
+    # All-zero rows with a nonzero offset: g_j = b_j is constant, so one failing set is empty.
+    _add("zero-row", "zero-row-neg", [(0, 0, 0, 0), (1, 1, 0, 0), (0, 0, 1, 1)], [-1.0, -1.0, -1.0], U)
+    _add("zero-row", "zero-row-pos", [(0, 0, 0, 0), (1, 1, 0, 0), (0, 1, 1, 1)], [0.5, -1.0, -1.0], U)
+    _add("zero-row", "zero-row-neg-J2", [(0, 0, 0, 0), (1, 1, 0, 0)], [-1.0, -1.0], U)
+    _add("zero-row", "zero-row-n3", [(0, 0, 0), (1, 1, 0), (0, 1, 1)], [0.5, -1.0, -1.0], (1, 1, 1))
+    _add("zero-row", "zero-row-n2", [(0, 0), (1, 2)], [-1.0, -1.0], (1, 1))
 
 
 # ---------------------------------------------------------------------------------------- n3 n2
@@ -344,9 +364,11 @@ _build_near()
 _build_beyond()
 _build_small()
 
-GROUPS = ("generic", "exact", "near", "beyond", "n3", "n2")
-NAMES = list(CASES)
-NAMES4 = [name for name in NAMES if CASES[name].n == 4]
+GROUPS = ("generic", "exact", "near", "threshold", "beyond", "n3", "n2")
+REAL_GROUPS = ("generic", "exact", "near", "threshold", "n3", "n2")
+#: All-zero rows with a nonzero offset (see test_zero_row_with_offset), kept apart from the rest.
+ZERO_ROW_NAMES = [name for name in CASES if CASES[name].group == "zero-row"]
+NAMES = [name for name in CASES if CASES[name].group != "zero-row"]
 SIGNS = (1, -1)
 ORACLE_SECONDS: dict[str, float] = {}
 
@@ -415,9 +437,10 @@ def failures(entries, got, *, fractions: bool = False):
     ]
 
 
-def batch_entries(n: int):
+def batch_entries(n: int, names=None):
     """Every case with ``n`` fingers, both signs, in a fixed shuffled order."""
-    entries = [(CASES[name], sign) for name in NAMES if CASES[name].n == n for sign in SIGNS]
+    names = NAMES if names is None else names
+    entries = [(CASES[name], sign) for name in names if CASES[name].n == n for sign in SIGNS]
     order = np.random.default_rng(1000 + n).permutation(len(entries))
     return [entries[i] for i in order]
 
@@ -444,7 +467,7 @@ def test_constructions_are_what_they_claim():
         assert all(0 <= p <= L for p, L in zip(point, case.L)), name
     for name in NAMES:
         case = CASES[name]
-        if case.group in ("generic", "exact", "near", "n3", "n2"):  # the real problem: at most 3 nonzero a row
+        if case.group in REAL_GROUPS:  # the real problem: at most 3 nonzero coefficients a row
             assert np.all(np.count_nonzero(case.A, axis=0) <= 3), name
             assert np.all(np.count_nonzero(case.A, axis=0) >= 2) or case.n == 2, name
 
@@ -498,6 +521,22 @@ def test_batch_and_single_calls_agree():
         assert abs(single - value) <= 2 * RTOL * box(case), (case.name, sign, single, value)
 
 
+@pytest.mark.parametrize("sign", SIGNS, ids=["nonneg", "nonpos"])
+@pytest.mark.parametrize("name", ZERO_ROW_NAMES)
+def test_zero_row_with_offset(name, sign):
+    case = CASES[name]
+    got = one_call(case, sign)
+    assert abs(Fraction(got) - expected(name)) <= Fraction(RTOL) * Fraction(box(case)), (got, float(expected(name)))
+
+
+def test_zero_rows_in_a_batch():
+    """Zero-row candidates are right in a batch, and so are the candidates sharing it."""
+    entries = batch_entries(4, NAMES + ZERO_ROW_NAMES)
+    A, b, mask, lengths = padded(entries, 7)
+    got = region_volumes(A, b, mask, lengths, 1.0)
+    assert not failures(entries, got)
+
+
 def test_negated_oracle_is_the_same():
     """The oracle's value for ``(-A, -b)`` is the same fraction as for ``(A, b)`` (justifies running it once)."""
     picks = ["line4-skew", "corner-2nz", "touch-origin", "point6", "np-2face-1e-08", "generic-03-J5"]
@@ -527,7 +566,7 @@ def test_report_worst_errors(capsys):
     """Print the worst error per group (relative to prod(L), and relative to the exact volume)."""
     rows = []
     for n in (4, 3, 2):
-        entries = batch_entries(n)
+        entries = batch_entries(n, NAMES + ZERO_ROW_NAMES)
         A, b, mask, lengths = padded(entries, max(case.J for case, _ in entries) + 1)
         got_batch = region_volumes(A, b, mask, lengths, 1.0)
         got_single = [one_call(case, sign) for case, sign in entries]
@@ -552,7 +591,7 @@ def test_report_worst_errors(capsys):
     lines.append(
         f"{'group':8} {'cases':>5} {'batch/box':>10} {'single/box':>10} {'batch/vol':>10} {'single/vol':>10} {'|b-s|/box':>10}  worst case"
     )
-    for group in GROUPS:
+    for group in (*GROUPS, "zero-row"):
         sel = [r for r in rows if r[0] == group]
         worst = max(sel, key=lambda r: max(r[3], r[4]))
         lines.append(
@@ -562,4 +601,5 @@ def test_report_worst_errors(capsys):
         )
     with capsys.disabled():
         print("\n".join(lines))
-    assert all(max(r[3], r[4]) <= RTOL for r in rows), [r[:5] for r in rows if max(r[3], r[4]) > RTOL]
+    bad = [r[:5] for r in rows if max(r[3], r[4]) > RTOL]
+    assert bad == []
