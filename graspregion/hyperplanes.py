@@ -157,12 +157,6 @@ class HyperplaneRows(NamedTuple):
     entries: NDArray[np.float64]
 
 
-#: Candidates whose hyperplanes are built at once: the ``(3, K, Jmax)`` intermediate arrays of a
-#: few hundred kB each then stay in cache, and below the size at which every fresh one is mapped
-#: from the operating system page by page (1.7x faster on random_star(20, 0) with 4 fingers).
-_ROWS_CHUNK = 512
-
-
 def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
     """The boundary hyperplanes of many candidates as rows, straight from the span vectors' supports.
 
@@ -172,26 +166,6 @@ def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
     layout the whole-object volumes read (:func:`graspregion.volume.batched_fill_fractions`). The
     columns are in the order of the supports, as ``boundary_hyperplanes_batch(ordered=False)``.
     """
-    K = len(contacts.lengths)
-    if K <= _ROWS_CHUNK:
-        return _hyperplane_rows(contacts)
-    parts = [
-        _hyperplane_rows(ContactBatch(*(field[start : start + _ROWS_CHUNK] for field in contacts)))
-        for start in range(0, K, _ROWS_CHUNK)
-    ]
-    n = contacts.lengths.shape[1]
-    Jmax = max(part.A.shape[1] for part in parts)
-    J = np.concatenate([part.J for part in parts])
-    A, b, mask = np.zeros((K, Jmax, n)), np.zeros((K, Jmax)), np.zeros((K, Jmax), dtype=bool)
-    directions, entries = np.zeros((3, K, Jmax), dtype=np.intp), np.zeros((3, K, Jmax))
-    for start, part in zip(range(0, K, _ROWS_CHUNK), parts, strict=True):
-        rows, width = slice(start, start + len(part.J)), part.A.shape[1]
-        A[rows, :width], b[rows, :width], mask[rows, :width] = part.A, part.b, part.mask
-        directions[:, rows, :width], entries[:, rows, :width] = part.directions, part.entries
-    return HyperplaneRows(J, A, b, mask, directions, entries)
-
-
-def _hyperplane_rows(contacts: ContactBatch) -> HyperplaneRows:
     K, n = contacts.lengths.shape
     m = 2 * n
     supports = span_vector_supports(contacts.cone_edges.reshape(K, m, 2))

@@ -676,7 +676,8 @@ def _implied_by_coordinate(
                 np.multiply(lam, rows_k[i], out=term)
                 np.subtract(rows_j[i], term, out=term)
                 np.maximum(term, 0.0, out=term)
-                dual += lengths[i] * term
+                term *= lengths[i]
+                dual += term
         best = np.minimum(best, np.where(positive[m], dual, np.inf))
     implied = best < cj - IMPLIED_RTOL
     same = np.max(np.abs(rows_j - rows_k), axis=0) <= SAME_DIRECTION_ATOL
@@ -1663,6 +1664,11 @@ def _edge_candidates(
     return poly, kind
 
 
+#: Cosines between the normals -e_i and e_i of the 4-cube's faces (constraints i and 4 + i).
+_BOX_COSINES = np.block([[np.eye(4), -np.eye(4)], [-np.eye(4), np.eye(4)]])
+_BOX_COSINES.setflags(write=False)
+
+
 def _constraint_cosines(unit: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
     """``(N, m, m)`` cosines, ``1 - cosine`` and ``sine^2`` between the constraint normals of 4-D sets.
 
@@ -1673,8 +1679,7 @@ def _constraint_cosines(unit: NDArray[np.float64]) -> tuple[NDArray[np.float64],
     """
     N, h, n = unit.shape
     m = 2 * n + h
-    eye = np.eye(n)
-    box = np.block([[eye, -eye], [-eye, eye]])
+    box = _BOX_COSINES
     cosine = np.empty((N, m, m))
     one_minus = np.empty((N, m, m))
     sine2 = np.empty((N, m, m))
