@@ -123,14 +123,15 @@ def _cross_products(directions: NDArray[np.float64]) -> tuple[NDArray[np.bool_],
     P, T = len(table.pairs), len(table.triples)
     x = np.ascontiguousarray(directions[:, :, 0].T)  # (m, K)
     y = np.ascontiguousarray(directions[:, :, 1].T)
-    a, c = table.pairs[:, 0], table.pairs[:, 1]
-    xa, ya, xc, yc = x[a], y[a], x[c], y[c]
     cross = np.empty((P + 3, K))
-    np.subtract(xa * yc, ya * xc, out=cross[:P])
+    for row, (p, q) in enumerate(table.pairs.tolist()):  # row by row: no gathered copies of x and y
+        np.subtract(x[p] * y[q], y[p] * x[q], out=cross[row])
     cross[P:] = [[1.0], [-1.0], [0.0]]
     balanced = np.empty((P + T, K), dtype=bool)
     np.less_equal(np.abs(cross[:P]), DIRECTION_TOL, out=balanced[:P])
-    balanced[:P] &= xa * xc + ya * yc < 0  # antipodal
+    pair, k = np.nonzero(balanced[:P])  # parallel: balanced when antipodal (rare, so tested only there)
+    a, c = table.pairs[pair, 0], table.pairs[pair, 1]
+    balanced[pair, k] = x[a, k] * x[c, k] + y[a, k] * y[c, k] < 0
     # A triple when its (q x r, -(p x r), p x q) are all above DIRECTION_TOL, or all below -DIRECTION_TOL.
     above, below = cross[:P] > DIRECTION_TOL, cross[:P] < -DIRECTION_TOL
     qr, pr, pq = table.triples.T
@@ -149,7 +150,10 @@ def _entries(cross: NDArray[np.float64], sides: NDArray[np.intp], owner: NDArray
     low = np.minimum(np.minimum(w0, w1), w2)
     # The largest entry is 1, as span_vectors' (w s) / max(w s) for the common sign s; padding 0.
     scale = np.where(high > 0.0, high, np.where(low < 0.0, low, 1.0))
-    return np.stack([w0, w1, w2]) / scale
+    entries = np.empty((3, *scale.shape))
+    for t, w in enumerate((w0, w1, w2)):
+        np.divide(w, scale, out=entries[t])
+    return entries
 
 
 def span_vectors_batch(

@@ -175,12 +175,15 @@ def hyperplane_rows_batch(contacts: ContactBatch) -> HyperplaneRows:
     lever = cross2(contacts.tangents[:, :, None, :], contacts.cone_edges).reshape(K * m)
     base = cross2(contacts.arms[:, :, None, :], contacts.cone_edges).reshape(K * m)
     edge = flat_cone_edges(supports.directions, m)
-    moments = supports.entries * lever[edge]
-    # A[k, j, i] adds the moments of span vector j's entries at finger i's cone edges (2i, 2i + 1).
-    place = (np.arange(K * Jmax).reshape(K, Jmax) * n) + supports.directions // 2
-    sums = np.bincount(place.reshape(-1), moments.reshape(-1), minlength=K * Jmax * n)
-    A = sums.astype(np.float64, copy=False).reshape(K, Jmax, n)  # float64 already (weighted counts)
-    b = np.einsum("tkj,tkj->kj", supports.entries, base[edge])
+    # A[k, j, i] adds the moments of span vector j's entries at finger i's cone edges (2i, 2i + 1),
+    # entry by entry: one entry of each span vector at a time, so no place is written twice.
+    place = (np.arange(K * Jmax).reshape(K, Jmax) * n)[None] + supports.directions // 2
+    A = np.zeros(K * Jmax * n)
+    b = np.zeros((K, Jmax))
+    for t in range(3):
+        A[place[t]] += supports.entries[t] * lever[edge[t]]
+        b += supports.entries[t] * base[edge[t]]
+    A = A.reshape(K, Jmax, n)
     mask = np.arange(Jmax)[None, :] < supports.J[:, None]
     return HyperplaneRows(supports.J, A, b, mask, supports.directions, supports.entries)
 
