@@ -7,7 +7,9 @@ machine in the same run):
 *Every candidate's volume.* ``gr.analyze(polygon, fingers, mu).volumes()``, the analysis
 included, against building each candidate's region one at a time: ``candidate.region.volume`` on a
 fresh candidate (span vectors, hyperplanes, region, volume) for a random sample of candidates,
-scaled to all of them, plus one ``analyze``. A second baseline builds each sampled region whole
+scaled to all of them, plus one ``analyze``; the three are timed in turn within each of 7 repeats
+(one after the other, a change of the shared machine's load between them moved the ratio by up to
+40%). A second baseline builds each sampled region whole
 (pieces, their vertices, volume: what "building one region" means in ``results/targets.md``).
 The batched volumes are checked against the one-at-a-time ones on the sample, and a few of them
 against exact rational arithmetic (``tests/oracles/exact.py``).
@@ -244,9 +246,8 @@ def fresh_region(region: gr.Region) -> gr.Region:
 def measure_volumes(n: int, fingers: int, mu: float, seconds: float, ratio: float, quick: bool) -> Row:
     """Every candidate's volume, batched, against one region at a time (see the module docstring)."""
     polygon = random_star(n, SEED)
-    repeats = 2 if quick else 5
-    batch_time, volumes = median_time(lambda: gr.analyze(polygon, fingers, mu).volumes(), repeats)
-    analyze_time, analysis = median_time(lambda: gr.analyze(polygon, fingers, mu), repeats)
+    repeats = 2 if quick else 7
+    analysis = gr.analyze(polygon, fingers, mu)
     m = len(analysis.candidates)
     rng = np.random.default_rng(SEED)
     sample = np.sort(rng.choice(m, min(m, 30 if quick else SAMPLE), replace=False))
@@ -264,7 +265,19 @@ def measure_volumes(n: int, fingers: int, mu: float, seconds: float, ratio: floa
             _ = region.volume
         return pieces
 
-    loop_time, loop_volumes = median_time(one_at_a_time, repeats)
+    # Interleaved, so that the batch and its baseline see the same load on this shared machine
+    # (measured one after the other, a change of load between them moved the ratio by 40%).
+    batch_times, analyze_times, loop_times = [], [], []
+    for _ in range(repeats):
+        batch_time, volumes = median_time(lambda: gr.analyze(polygon, fingers, mu).volumes(), 1)
+        analyze_time, _ = median_time(lambda: gr.analyze(polygon, fingers, mu), 1)
+        loop_time, loop_volumes = median_time(one_at_a_time, 1)
+        batch_times.append(batch_time)
+        analyze_times.append(analyze_time)
+        loop_times.append(loop_time)
+    batch_time, analyze_time, loop_time = (
+        float(np.median(times)) for times in (batch_times, analyze_times, loop_times)
+    )
     build_time, _ = median_time(whole_regions, 1)
     scale_up = m / len(sample)
     baseline = analyze_time + loop_time * scale_up
@@ -825,7 +838,9 @@ def markdown(rows: list[Row], command: str) -> str:
         "what count.",
         "",
         f"Polygons: `benchmarks.problems.random_star(n, seed={SEED})` (sorted jittered angles, radii "
-        "5 x U(0.45, 1)). Medians over repeats. Volume baselines: the candidates' regions built one at a "
+        "5 x U(0.45, 1)). Medians over repeats; the volume rows time the batch, the analyze and the baseline "
+        "in turn within each repeat, so that all three see the same load. Volume baselines: the candidates' "
+        "regions built one at a "
         f"time on a random sample of {SAMPLE} (quick: 30), scaled to all candidates; command-line rows: a "
         "fresh `python -m graspregion` per run (`analyze --limit all --jsonl`, minutes long, once), peak RSS "
         "of that child. The volume rows' verdict uses the stricter baseline, `candidate.region.volume` one at "

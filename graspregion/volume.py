@@ -667,18 +667,19 @@ def _implied_by_coordinate(
     # The dual at lam = 0 (the reach of row j) and at each breakpoint a_jm / a_km (a_km > 0),
     # where coordinate m's own term is 0 (up to a rounding far below IMPLIED_RTOL).
     best = sum(lengths[i] * rows_j[i] for i in range(n))
-    term = np.empty(np.broadcast_shapes(rows_j.shape[1:], rows_k.shape[1:]))
+    # Every breakpoint m at once, coordinate by coordinate: dual[m] = lam_m c_k + sum over i != m
+    # of L_i max(0, a_ji - lam_m a_ki), summed in the order of i (the i = m term is set to 0).
+    dual = breaks * ck
+    term = np.empty(np.broadcast_shapes(breaks.shape, rows_k.shape[1:]))
+    for i in range(n):
+        np.multiply(breaks, rows_k[i], out=term)
+        np.subtract(rows_j[i], term, out=term)
+        np.maximum(term, 0.0, out=term)
+        term *= lengths[i]
+        term[i] = 0.0
+        dual += term
     for m in range(n):
-        lam = breaks[m]
-        dual = lam * ck
-        for i in range(n):
-            if i != m:
-                np.multiply(lam, rows_k[i], out=term)
-                np.subtract(rows_j[i], term, out=term)
-                np.maximum(term, 0.0, out=term)
-                term *= lengths[i]
-                dual += term
-        best = np.minimum(best, np.where(positive[m], dual, np.inf))
+        best = np.minimum(best, np.where(positive[m], dual[m], np.inf))
     implied = best < cj - IMPLIED_RTOL
     same = np.max(np.abs(rows_j - rows_k), axis=0) <= SAME_DIRECTION_ATOL
     return np.asarray(implied | (same & (np.abs(ck - cj) <= IMPLIED_RTOL)))
