@@ -761,7 +761,7 @@ def from_mesh_section(
         )
     if not loops:
         raise InvalidInput(f"{plane} only touches the mesh {spans}: move it into the mesh")
-    loop = _drop_repeats(max(loops, key=lambda curve: abs(_signed_area(curve))))
+    loop = _drop_collinear(_drop_repeats(max(loops, key=lambda curve: abs(_signed_area(curve)))))
     if _signed_area(loop) < 0:
         loop = loop[::-1]
     polygon = Polygon(loop)
@@ -807,6 +807,35 @@ def _plane_axes(unit_normal: NDArray[np.float64]) -> tuple[NDArray[np.float64], 
     x_axis /= np.linalg.norm(x_axis)
     y_axis = np.cross(unit_normal, x_axis)
     return x_axis, y_axis
+
+
+def _drop_collinear(loop: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Drop each vertex within ``EDGE_RTOL`` of the loop's size of the line through its neighbours.
+
+    Where the plane crosses an edge between two coplanar faces of the mesh (a face's
+    triangulation: trimesh 5 returns these crossings, 4 did not), the section has a vertex in
+    the middle of a side. It is the mesh's, not the shape's.
+    """
+    size = float(np.max(np.hypot(*(loop - loop.mean(axis=0)).T)))
+    while len(loop) > 3:
+        before, after = np.roll(loop, 1, axis=0), np.roll(loop, -1, axis=0)
+        chord = after - before
+        offset = loop - before
+        lengths = np.hypot(chord[:, 0], chord[:, 1])
+        deviation = np.abs(chord[:, 0] * offset[:, 1] - chord[:, 1] * offset[:, 0]) / np.where(
+            lengths > 0, lengths, 1.0
+        )
+        between = np.einsum("ij,ij->i", offset, chord) / np.where(lengths > 0, lengths, 1.0)
+        straight = (deviation <= EDGE_RTOL * size) & (between > 0) & (between < lengths)
+        if not straight.any():
+            break
+        first = straight & ~np.roll(straight, 1)  # never two neighbours at once: the first of each run
+        if not first.any():  # every vertex marked (a sliver): one at a time
+            first[np.flatnonzero(straight)[0]] = True
+        if len(loop) - np.count_nonzero(first) < 3:
+            break  # a sliver thinner than the tolerance: Polygon judges it
+        loop = loop[~first]
+    return loop
 
 
 def _drop_repeats(loop: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -607,3 +607,16 @@ def test_the_docs_page_lists_every_file_of_the_dataset():
         edges = len(load_problem(path).vertices)
         row = next(line for line in page.splitlines() if f"`{path.name}`" in line)
         assert str(edges) in row.split("|")[2], (path.name, edges)
+
+
+@pytest.mark.parametrize("normal", [[0, 0, 1], [1, 1, 1], [1, 2, 0]])
+def test_a_section_across_subdivided_faces_has_only_the_shapes_vertices(normal):
+    """Subdivided faces put many vertices of the section in the middle of its sides (where the plane
+    crosses the edges between coplanar triangles); they are the mesh's, not the shape's, and go."""
+    plain = from_mesh_section(trimesh.creation.box(extents=[2, 2, 2]), [0, 0, 0], normal)
+    fine = trimesh.creation.box(extents=[2, 2, 2]).subdivide().subdivide()
+    section = fine.section(plane_origin=[0, 0, 0], plane_normal=normal)
+    assert len(section.discrete[0]) - 1 > plain.polygon.num_edges  # the raw section has the extra ones
+    got = from_mesh_section(fine, [0, 0, 0], normal)
+    assert got.polygon.num_edges == plain.polygon.num_edges == (6 if normal == [1, 1, 1] else 4)
+    assert got.polygon.area == pytest.approx(plain.polygon.area, rel=1e-12)
