@@ -1656,7 +1656,7 @@ def _edge_candidates(
     high += SYSTEM_CUT_RTOL
     offsets = c[:, :, None]
     meets = np.logical_and.reduce(offsets >= low, axis=1)  # (N, F)
-    cuts = np.ones((N, h + 1, F), dtype=bool)  # the padding row h cuts every face
+    cuts = np.ones((N, h + 1, F), dtype=bool)  # row index h stands for no row: it passes the test
     np.logical_and(offsets > low, offsets < high, out=cuts[:, :h])
     keep = meets[:, lines.face]
     for k in range(3):
