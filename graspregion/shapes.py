@@ -810,23 +810,17 @@ def _plane_axes(unit_normal: NDArray[np.float64]) -> tuple[NDArray[np.float64], 
 
 
 def _drop_collinear(loop: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Drop each vertex within ``EDGE_RTOL`` of the loop's size of the line through its neighbours.
+    """Drop each vertex within ``EDGE_RTOL`` of the loop's size of the segment between its neighbours.
 
     Where the plane crosses an edge between two coplanar faces of the mesh (a face's
     triangulation: trimesh 5 returns these crossings, 4 did not), the section has a vertex in
     the middle of a side. It is the mesh's, not the shape's.
     """
-    size = float(np.max(np.hypot(*(loop - loop.mean(axis=0)).T)))
+    size = _loop_size(loop)
     while len(loop) > 3:
-        before, after = np.roll(loop, 1, axis=0), np.roll(loop, -1, axis=0)
-        chord = after - before
-        offset = loop - before
-        lengths = np.hypot(chord[:, 0], chord[:, 1])
-        deviation = np.abs(chord[:, 0] * offset[:, 1] - chord[:, 1] * offset[:, 0]) / np.where(
-            lengths > 0, lengths, 1.0
+        straight = _pointwise_segment_distances(loop, np.roll(loop, 1, axis=0), np.roll(loop, -1, axis=0)) <= (
+            EDGE_RTOL * size
         )
-        between = np.einsum("ij,ij->i", offset, chord) / np.where(lengths > 0, lengths, 1.0)
-        straight = (deviation <= EDGE_RTOL * size) & (between > 0) & (between < lengths)
         if not straight.any():
             break
         first = straight & ~np.roll(straight, 1)  # never two neighbours at once: the first of each run
@@ -838,9 +832,14 @@ def _drop_collinear(loop: NDArray[np.float64]) -> NDArray[np.float64]:
     return loop
 
 
+def _loop_size(loop: NDArray[np.float64]) -> float:
+    """The largest distance from a loop's vertices' mean to a vertex (as Polygon.size)."""
+    return float(np.max(np.hypot(*(loop - loop.mean(axis=0)).T)))
+
+
 def _drop_repeats(loop: NDArray[np.float64]) -> NDArray[np.float64]:
     """Drop each vertex within ``EDGE_RTOL`` of the loop's size of the last one kept (the mesh's seams)."""
-    size = float(np.max(np.hypot(*(loop - loop.mean(axis=0)).T)))
+    size = _loop_size(loop)
     kept = [loop[0]]
     for vertex in loop[1:]:
         if math.hypot(*(vertex - kept[-1])) > EDGE_RTOL * size:

@@ -1600,23 +1600,28 @@ class _EdgeLines(NamedTuple):
 @cache
 def _edge_lines(h: int) -> _EdgeLines:
     n = 4
-    faces = [
-        (free, fixed, top)
-        for k in range(1, n + 1)
-        for free in itertools.combinations(range(n), k)
-        for fixed in [tuple(i for i in range(n) if i not in free)]
-        for top in itertools.product((0, 1), repeat=n - k)
-    ]
-    constraints, face_of, rows_of = [], [], []
-    for f, (free, fixed, top) in enumerate(faces):
-        for rows in itertools.combinations(range(h), len(free) - 1):
-            constraints.append([i + n * t for i, t in zip(fixed, top, strict=True)] + [2 * n + j for j in rows])
-            face_of.append(f)
-            rows_of.append(list(rows) + [h] * (3 - len(rows)))
-    low, high = np.zeros((n, len(faces))), np.zeros((n, len(faces)))
-    for f, (free, fixed, top) in enumerate(faces):
-        low[list(fixed), f] = high[list(fixed), f] = top
-        high[list(free), f] = 1.0
+    constraints: list[list[int]] = []
+    face_of: list[int] = []
+    rows_of: list[list[int]] = []
+    lows: list[NDArray[np.float64]] = []
+    highs: list[NDArray[np.float64]] = []
+    for k in range(1, n + 1):
+        free, fixed, top = _box_faces(n, k)
+        row_sets = _row_sets(h, k - 1)
+        base = len(lows)
+        for f in range(len(free)):
+            faces = (fixed[f] + n * top[f].astype(np.intp)).tolist()  # u_i = 0 is i, u_i = 1 is n + i
+            for rows in row_sets.tolist():
+                constraints.append(faces + [2 * n + j for j in rows])
+                face_of.append(base + f)
+                rows_of.append(rows + [h] * (3 - len(rows)))
+            low = np.zeros(n)
+            low[fixed[f]] = top[f]
+            high = low.copy()
+            high[free[f]] = 1.0
+            lows.append(low)
+            highs.append(high)
+    low, high = np.array(lows).T, np.array(highs).T
     table = np.array(constraints, dtype=np.intp).reshape(-1, 3)
     t = len(table)
     fixed_mask, own_rows = np.zeros((n, t), dtype=bool), np.zeros((h, t), dtype=bool)
